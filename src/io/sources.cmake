@@ -1,0 +1,3 @@
+# io: see include/pipescan/io/.
+list(APPEND PIPESCAN_CORE_SOURCES
+)

@@ -1,0 +1,3 @@
+# map: see include/pipescan/map/.
+list(APPEND PIPESCAN_CORE_SOURCES
+)

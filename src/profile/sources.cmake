@@ -1,0 +1,3 @@
+# profile: see include/pipescan/profile/.
+list(APPEND PIPESCAN_CORE_SOURCES
+)

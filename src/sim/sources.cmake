@@ -1,0 +1,3 @@
+# sim: see include/pipescan/sim/.
+list(APPEND PIPESCAN_CORE_SOURCES
+)

@@ -1,0 +1,3 @@
+# vision: see include/pipescan/vision/.
+list(APPEND PIPESCAN_CORE_SOURCES
+)

@@ -1,0 +1,25 @@
+# Catch2 (Debian's 2.13) test executables, one per module; ctest runs each test case on its own.
+include(Catch)
+
+add_library(pipescan_catch_main OBJECT catch_main.cpp)
+target_link_libraries(pipescan_catch_main PUBLIC Catch2::Catch2)
+
+# Test-only helpers (ground-truth scoring, temporary directories) shared by the modules' tests.
+add_library(pipescan_test_support STATIC support/temp_dir.cpp)
+target_include_directories(pipescan_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pipescan_test_support PUBLIC pipescan::core Catch2::Catch2)
+pipescan_set_warnings(pipescan_test_support)
+
+set(PIPESCAN_TEST_MODULES common geometry vision profile map io sim app)
+foreach(module IN LISTS PIPESCAN_TEST_MODULES)
+  set(PIPESCAN_MODULE_TESTS)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/${module}/tests.cmake)
+  if(PIPESCAN_MODULE_TESTS)
+    add_executable(pipescan_tests_${module} ${PIPESCAN_MODULE_TESTS})
+    target_link_libraries(pipescan_tests_${module} PRIVATE pipescan_catch_main
+                          pipescan_test_support pipescan::core)
+    pipescan_set_warnings(pipescan_tests_${module})
+    catch_discover_tests(pipescan_tests_${module} TEST_PREFIX "${module}: "
+                         PROPERTIES ENVIRONMENT "PIPESCAN_BINARY_DIR=${PROJECT_BINARY_DIR}")
+  endif()
+endforeach()

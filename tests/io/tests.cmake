@@ -1,0 +1,3 @@
+# Tests of the io module.
+list(APPEND PIPESCAN_MODULE_TESTS
+)
