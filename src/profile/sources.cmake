@@ -1,3 +1,6 @@
-# profile: see include/pipescan/profile/.
+# profile: the cross-section, the pipe axis, odometry and the scan core that runs them per frame.
 list(APPEND PIPESCAN_CORE_SOURCES
+  ${CMAKE_CURRENT_LIST_DIR}/axis_estimator.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/cross_section_fitter.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/scan_core.cpp
 )

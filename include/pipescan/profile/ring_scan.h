@@ -1,0 +1,69 @@
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace pipescan::profile {
+
+/// How a ring point's 3D position was measured.
+enum class PointMethod : std::uint8_t {
+  Stereo = 0,      ///< Triangulated from the left and right images (disparity).
+  LaserPlane = 1,  ///< Left ray intersected with the laser plane (where stereo is ill-posed).
+  Fused = 2,       ///< Inverse-variance combination of both along the left ray.
+};
+
+/// One measured point of the laser ring on the pipe wall. Plain value type.
+struct RingPoint {
+  Eigen::Vector3f positionMm = Eigen::Vector3f::Zero();  ///< In the rig (left IR camera) frame.
+  float clockDeg = 0.0f;     ///< Clock position about the fitted centre (FORMAT.md), [0, 360).
+  float radiusMm = 0.0f;     ///< Distance from the pipe axis, perpendicular to the axis.
+  float deviationMm = 0.0f;  ///< radiusMm - fitted circle radius ("deviation from round", the
+                             ///< map's heat map; +: cavity, -: protrusion).
+  float localDeviationMm = 0.0f;  ///< radiusMm - fitted oval (circle + ovality) at this clock
+                                  ///< angle: the wall's local defect depth, what defect
+                                  ///< segmentation uses (ovality itself is not a defect).
+  float sigmaMm = 0.0f;      ///< Expected 1-sigma radial uncertainty of this point.
+  float quality = 0.0f;      ///< Stripe quality in [0, 1] (contrast and fit residual).
+  PointMethod method = PointMethod::Stereo;
+  bool valid = false;        ///< False: this ray found no usable point; other fields undefined.
+  bool hasColour = false;    ///< False: the point is outside or behind the colour camera.
+  std::uint8_t red = 0;
+  std::uint8_t green = 0;
+  std::uint8_t blue = 0;
+};
+
+/// The robot's pose relative to the pipe, from the cross-section, for the operator.
+struct RobotPose {
+  double offsetRightMm = 0.0;  ///< Rig origin's offset from the pipe axis: + = right of it.
+  double offsetDownMm = 0.0;   ///< + = below the axis.
+  double yawDeg = 0.0;         ///< Heading relative to the axis: + = nose turned right.
+  double pitchDeg = 0.0;       ///< + = nose up.
+};
+
+/// The measured cross-section of the pipe at one frame: the product of the scan core, published
+/// on the tether, logged, and accumulated into the map. Points are indexed by ray: index i was
+/// cast at clock angle 360 * i / points.size() in the image and keeps that slot whether valid or
+/// not, so consecutive rings can be meshed bin to bin. Value type; one writer at a time.
+struct RingScan {
+  std::int64_t frameIndex = 0;
+  std::int64_t timestampNs = 0;
+  double distanceMm = 0.0;  ///< Along the pipe from odometry, 0 at the first frame.
+  bool valid = false;       ///< A cross-section was fitted (enough points, laser present).
+
+  Eigen::Vector3d centerMm = Eigen::Vector3d::Zero();  ///< Ring centre (axis meets the laser
+                                                       ///< plane), rig frame.
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();     ///< Unit pipe axis direction, rig frame.
+  double diameterMm = 0.0;     ///< Robust fitted diameter perpendicular to the axis.
+  double minDiameterMm = 0.0;  ///< Through the fitted centre, defects excluded.
+  double maxDiameterMm = 0.0;
+  double ovalityPct = 0.0;     ///< ASTM F1216: 100 (max - mean) / mean.
+  double coveragePct = 0.0;    ///< Share of the rays that gave a valid point.
+  double fitRmsMm = 0.0;       ///< RMS radial residual of the inliers.
+  RobotPose pose;
+
+  std::vector<RingPoint> points;  ///< One slot per ray; reserved once, never reallocated.
+};
+
+}  // namespace pipescan::profile

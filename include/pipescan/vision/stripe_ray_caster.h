@@ -1,0 +1,67 @@
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core/mat.hpp>
+
+namespace pipescan::vision {
+
+/// Tuning of the laser-stripe search along rays. Immutable once a caster is built.
+struct StripeOptions {
+  double minRadiusPx = 40.0;         ///< Search range along each ray from the ring centre, px.
+  double maxRadiusPx = 700.0;
+  int trackHalfWindowPx = 6;         ///< Coarse search ± around the neighbouring ray's radius.
+  int predictHalfWindowPx = 30;      ///< Coarse search ± around the previous frame's radius.
+  int fineHalfWindowPx = 5;          ///< Sub-pixel centroid window ±, px (about 3 stripe sigma).
+  double minContrastDn = 18.0;       ///< Peak above the local background, 8-bit grey levels.
+  double maxWidthPx = 4.5;           ///< Wider (rms) profiles are blobs/reflections, rejected.
+  double readNoiseDn = 2.0;          ///< Sensor read noise, for the per-point uncertainty.
+  double shotNoiseGainDn = 0.25;     ///< Variance per grey level (photon transfer gain).
+};
+
+/// What one ray found: the stripe centre at `radiusPx` from the cast centre, or nothing.
+struct StripeHit {
+  float radiusPx = 0.0f;  ///< Sub-pixel stripe centre along the ray, px from the centre.
+  float contrastDn = 0.0f;  ///< Peak above the local background.
+  float widthPx = 0.0f;     ///< RMS width of the background-subtracted profile.
+  float sigmaPx = 0.0f;     ///< Expected 1-sigma error of radiusPx from image noise.
+  bool valid = false;
+};
+
+/// Casts a fixed number of rays from a centre in an 8-bit grey image and finds, on each, the
+/// laser stripe's centre to sub-pixel accuracy: a coarse integer-step search for the brightest
+/// smoothed sample (around the previous ray's or the previous frame's radius when known), then an
+/// iterated, re-centred centroid over a linear-background-subtracted bilinear profile, which is
+/// unbiased for symmetric stripe profiles (also saturated ones). Ray i points at image clock angle
+/// 360 i / rayCount: ray 0 straight up (-y), increasing clockwise.
+/// Preallocates everything at construction; cast() does not allocate. Bound to one thread.
+class StripeRayCaster {
+ public:
+  StripeRayCaster(int rayCount, const StripeOptions& options);
+
+  int rayCount() const { return static_cast<int>(directions_.size()); }
+  /// Unit direction of ray i in image coordinates.
+  const Eigen::Vector2f& direction(int ray) const { return directions_[static_cast<std::size_t>(ray)]; }
+  const StripeOptions& options() const { return options_; }
+
+  /// Searches every ray from `centrePx`. `predictedRadiusPx` (rayCount entries or empty) holds
+  /// the previous frame's radius per ray (<= 0: unknown). Results go to `hits` (resized once to
+  /// rayCount by the caller or here on first use). Returns the number of valid hits.
+  int cast(const cv::Mat& image, const Eigen::Vector2d& centrePx,
+           const std::vector<float>& predictedRadiusPx, std::vector<StripeHit>& hits) const;
+
+  /// Searches one ray over [loPx, hiPx]; exposed for tests and for tuning tools.
+  StripeHit castRay(const cv::Mat& image, const Eigen::Vector2d& centrePx, int ray, double loPx,
+                    double hiPx) const;
+
+ private:
+  StripeHit refine(const cv::Mat& image, const Eigen::Vector2d& centrePx,
+                   const Eigen::Vector2f& direction, double coarseRadiusPx) const;
+
+  StripeOptions options_;
+  std::vector<Eigen::Vector2f> directions_;
+};
+
+}  // namespace pipescan::vision

@@ -1,0 +1,206 @@
+#include "pipescan/profile/cross_section_fitter.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <Eigen/Dense>
+
+#include "pipescan/vision/circle_fit.h"
+
+namespace pipescan::profile {
+
+namespace {
+constexpr float kPiF = std::numbers::pi_v<float>;
+}  // namespace
+
+float fastAtan2(float y, float x) {
+  // Octant reduction and a degree-11 odd minimax polynomial on [0, 1].
+  const float ax = std::abs(x);
+  const float ay = std::abs(y);
+  const float big = std::max(ax, ay);
+  if (big == 0.0f) return 0.0f;
+  const float a = std::min(ax, ay) / big;
+  const float s = a * a;
+  float r = ((((-0.0117212f * s + 0.05265332f) * s - 0.11643287f) * s + 0.19354346f) * s -
+             0.33262347f) * s + 0.99997726f;
+  r *= a;
+  if (ay > ax) r = 0.5f * kPiF - r;
+  if (x < 0.0f) r = kPiF - r;
+  if (y < 0.0f) r = -r;
+  return r;
+}
+
+double CrossSection::modelRadiusMm(double clockRad) const {
+  return radiusMm + cos2Mm * std::cos(2.0 * clockRad) + sin2Mm * std::sin(2.0 * clockRad);
+}
+
+CrossSectionFitter::CrossSectionFitter(int maxPoints, const CrossSectionOptions& options)
+    : options_(options),
+      u_(static_cast<std::size_t>(maxPoints)),
+      v_(static_cast<std::size_t>(maxPoints)),
+      use_(static_cast<std::size_t>(maxPoints)),
+      weights_(static_cast<std::size_t>(maxPoints)),
+      scratch_(static_cast<std::size_t>(maxPoints)) {}
+
+CrossSection CrossSectionFitter::fit(RingScan& ring, const Eigen::Vector3d& axisIn,
+                                     const geometry::Plane& laserPlane) {
+  CrossSection section;
+  ring.valid = false;
+  const Eigen::Vector3d axis = axisIn.normalized();
+  ring.axis = axis;
+  // Basis of the perpendicular section: "right" is the rig's x made perpendicular to the axis,
+  // "down" completes it (right x down = forward), so clock = atan2(right, -down).
+  section.rightAxis = (Eigen::Vector3d::UnitX() - axis.x() * axis).normalized();
+  section.downAxis = axis.cross(section.rightAxis);
+
+  const std::size_t rays = ring.points.size();
+  std::size_t validCount = 0;
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  for (const RingPoint& point : ring.points) {
+    if (!point.valid) continue;
+    origin += point.positionMm.cast<double>();
+    ++validCount;
+  }
+  const auto coverage = [&](std::size_t count) {
+    return rays == 0 ? 0.0 : 100.0 * static_cast<double>(count) / static_cast<double>(rays);
+  };
+  ring.coveragePct = coverage(validCount);
+  if (validCount < 8 || ring.coveragePct < options_.minCoveragePct) return section;
+  origin /= static_cast<double>(validCount);
+
+  // Even subsample of the valid points for the fit.
+  const std::size_t capacity = u_.size();
+  const std::size_t stride = std::max<std::size_t>(1, (validCount + capacity - 1) / capacity);
+  std::size_t n = 0;
+  std::size_t seen = 0;
+  const Eigen::Vector3f right = section.rightAxis.cast<float>();
+  const Eigen::Vector3f down = section.downAxis.cast<float>();
+  const Eigen::Vector3f originF = origin.cast<float>();
+  for (const RingPoint& point : ring.points) {
+    if (!point.valid) continue;
+    if (seen++ % stride != 0 || n >= capacity) continue;
+    const Eigen::Vector3f relative = point.positionMm - originF;
+    u_[n] = relative.dot(right);
+    v_[n] = relative.dot(down);
+    use_[n] = 1;
+    ++n;
+  }
+  const vision::Circle2 circle = vision::fitCircleRobust(
+      u_.data(), v_.data(), use_.data(), n, options_.minScaleMm, weights_.data(), scratch_.data());
+  if (!circle.valid) return section;
+
+  // Gauss-Newton on (cu, cv, R, c2, s2) with Tukey weights: residual = rho - r(theta).
+  double cu = circle.centre.x();
+  double cv = circle.centre.y();
+  double radius = circle.radius;
+  double c2 = 0.0;
+  double s2 = 0.0;
+  double scale = circle.robustScale;
+  int inliers = 0;
+  double sumSquares = 0.0;
+  double sumWeights = 0.0;
+  for (int iteration = 0; iteration < options_.iterations; ++iteration) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const double du = static_cast<double>(u_[i]) - cu;
+      const double dv = static_cast<double>(v_[i]) - cv;
+      const double rho2 = du * du + dv * dv;
+      const double rho = std::sqrt(rho2);
+      // cos 2θ and sin 2θ from θ = atan2(du, -dv) without trigonometry.
+      const double cos2 = (dv * dv - du * du) / rho2;
+      const double sin2 = -2.0 * du * dv / rho2;
+      scratch_[i] = static_cast<float>(std::abs(rho - (radius + c2 * cos2 + s2 * sin2)));
+    }
+    scale = std::max(1.4826 * static_cast<double>(vision::medianInPlace(scratch_.data(), n)),
+                     options_.minScaleMm);
+    const double cutoff = 4.685 * scale;
+    Eigen::Matrix<double, 5, 5> jtj = Eigen::Matrix<double, 5, 5>::Zero();
+    Eigen::Matrix<double, 5, 1> jtr = Eigen::Matrix<double, 5, 1>::Zero();
+    inliers = 0;
+    sumSquares = 0.0;
+    sumWeights = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double du = static_cast<double>(u_[i]) - cu;
+      const double dv = static_cast<double>(v_[i]) - cv;
+      const double rho2 = du * du + dv * dv;
+      const double rho = std::sqrt(rho2);
+      if (!(rho > 0.0)) continue;
+      const double cos2 = (dv * dv - du * du) / rho2;
+      const double sin2 = -2.0 * du * dv / rho2;
+      const double residual = rho - (radius + c2 * cos2 + s2 * sin2);
+      if (std::abs(residual) >= cutoff) continue;
+      const double ratio = residual / cutoff;
+      const double weight = (1.0 - ratio * ratio) * (1.0 - ratio * ratio);
+      Eigen::Matrix<double, 5, 1> jacobian;
+      jacobian << -du / rho, -dv / rho, -1.0, -cos2, -sin2;
+      jtj.noalias() += weight * jacobian * jacobian.transpose();
+      jtr.noalias() += weight * residual * jacobian;
+      sumSquares += weight * residual * residual;
+      sumWeights += weight;
+      ++inliers;
+    }
+    if (inliers < 8) return section;
+    const Eigen::Matrix<double, 5, 1> step = jtj.ldlt().solve(-jtr);
+    if (!step.allFinite()) return section;
+    cu += step(0);
+    cv += step(1);
+    radius += step(2);
+    c2 += step(3);
+    s2 += step(4);
+    if (step.head<3>().norm() < 1e-5 && step.tail<2>().norm() < 1e-5) break;
+  }
+  section.radiusMm = radius;
+  section.cos2Mm = c2;
+  section.sin2Mm = s2;
+  section.inliers = inliers;
+  section.rmsMm = sumWeights > 0.0 ? std::sqrt(sumSquares / sumWeights) : 0.0;
+
+  // The axis through the fitted centre, pierced with the laser plane.
+  const Eigen::Vector3d centreProjected = origin + cu * section.rightAxis + cv * section.downAxis;
+  const double along = laserPlane.normal.dot(axis);
+  section.centreMm = std::abs(along) > 1e-6
+                         ? Eigen::Vector3d(centreProjected -
+                                           (laserPlane.signedDistance(centreProjected) / along) * axis)
+                         : centreProjected;
+
+  // Per-point outputs for every valid point; gross outliers are not the wall.
+  const double maxDeviation = options_.maxWallDeviationFraction * radius;
+  const Eigen::Vector3f centreF = section.centreMm.cast<float>();
+  std::size_t wallPoints = 0;
+  for (RingPoint& point : ring.points) {
+    if (!point.valid) continue;
+    const Eigen::Vector3f relative = point.positionMm - centreF;
+    const float du = relative.dot(right);
+    const float dv = relative.dot(down);
+    const float rho = std::sqrt(du * du + dv * dv);
+    float clock = fastAtan2(du, -dv);
+    if (clock < 0.0f) clock += 2.0f * kPiF;
+    const double rho2 = static_cast<double>(rho) * static_cast<double>(rho);
+    const double cos2 = rho2 > 0.0 ? (static_cast<double>(dv * dv - du * du)) / rho2 : 1.0;
+    const double sin2 = rho2 > 0.0 ? -2.0 * static_cast<double>(du * dv) / rho2 : 0.0;
+    const double model = radius + c2 * cos2 + s2 * sin2;
+    point.clockDeg = clock * (180.0f / kPiF);
+    if (point.clockDeg >= 360.0f) point.clockDeg -= 360.0f;
+    point.radiusMm = rho;
+    point.deviationMm = static_cast<float>(static_cast<double>(rho) - radius);
+    point.localDeviationMm = static_cast<float>(static_cast<double>(rho) - model);
+    if (std::abs(static_cast<double>(point.localDeviationMm)) > maxDeviation) {
+      point.valid = false;
+      continue;
+    }
+    ++wallPoints;
+  }
+  ring.coveragePct = coverage(wallPoints);
+  const double ovalityAmplitude = std::hypot(c2, s2);
+  ring.centerMm = section.centreMm;
+  ring.diameterMm = 2.0 * radius;
+  ring.maxDiameterMm = 2.0 * (radius + ovalityAmplitude);
+  ring.minDiameterMm = 2.0 * (radius - ovalityAmplitude);
+  ring.ovalityPct = 100.0 * ovalityAmplitude / radius;
+  ring.fitRmsMm = section.rmsMm;
+  section.valid = ring.coveragePct >= options_.minCoveragePct;
+  ring.valid = section.valid;
+  return section;
+}
+
+}  // namespace pipescan::profile

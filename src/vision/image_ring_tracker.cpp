@@ -1,0 +1,82 @@
+#include "pipescan/vision/image_ring_tracker.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace pipescan::vision {
+
+ImageRingTracker::ImageRingTracker(int rayCount, int imageWidth, int imageHeight,
+                                   const RingTrackerOptions& options)
+    : options_(options),
+      caster_(rayCount, options.stripe),
+      imageCentre_(0.5 * (imageWidth - 1), 0.5 * (imageHeight - 1)),
+      castCentre_(imageCentre_),
+      nextCentre_(imageCentre_),
+      predicted_(static_cast<std::size_t>(caster_.rayCount()), -1.0f),
+      hits_(static_cast<std::size_t>(caster_.rayCount())),
+      fitX_(hits_.size()),
+      fitY_(hits_.size()),
+      fitUse_(hits_.size()),
+      fitWeights_(hits_.size()),
+      fitScratch_(hits_.size()) {}
+
+bool ImageRingTracker::fitAndPredict() {
+  const int rays = caster_.rayCount();
+  for (int ray = 0; ray < rays; ++ray) {
+    const auto i = static_cast<std::size_t>(ray);
+    fitUse_[i] = hits_[i].valid ? 1 : 0;
+    const Eigen::Vector2f point = hitPointPx(ray);
+    fitX_[i] = point.x();
+    fitY_[i] = point.y();
+  }
+  const Circle2 circle =
+      fitCircleRobust(fitX_.data(), fitY_.data(), fitUse_.data(), hits_.size(),
+                      options_.minCircleScalePx, fitWeights_.data(), fitScratch_.data());
+  if (!circle.valid) return false;
+  circle_ = circle;
+  // Predict each ray's radius from the new centre: valid hits move with the centre to first
+  // order; rays without a hit take the fitted circle.
+  nextCentre_ = circle.centre;
+  for (int ray = 0; ray < rays; ++ray) {
+    const auto i = static_cast<std::size_t>(ray);
+    const Eigen::Vector2f direction = caster_.direction(ray);
+    float radius = static_cast<float>(circle.radius);
+    if (hits_[i].valid && fitWeights_[i] > 0.0f) {
+      const Eigen::Vector2f relative(fitX_[i] - static_cast<float>(nextCentre_.x()),
+                                     fitY_[i] - static_cast<float>(nextCentre_.y()));
+      radius = relative.dot(direction);
+    }
+    predicted_[i] = radius > 0.0f ? radius : static_cast<float>(circle.radius);
+  }
+  return true;
+}
+
+bool ImageRingTracker::acquire(const cv::Mat& image) {
+  ++acquisitions_;
+  castCentre_ = imageCentre_;
+  caster_.cast(image, castCentre_, noPrediction_, hits_);
+  if (!fitAndPredict()) return false;
+  // Second pass from the fitted centre, searching near the fitted circle.
+  castCentre_ = nextCentre_;
+  const int valid = caster_.cast(image, castCentre_, predicted_, hits_);
+  if (valid < options_.minValidFraction * caster_.rayCount()) return false;
+  return fitAndPredict();
+}
+
+bool ImageRingTracker::track(const cv::Mat& image) {
+  if (!acquired_) {
+    acquired_ = acquire(image);
+    lostFrames_ = acquired_ ? 0 : lostFrames_ + 1;
+    return acquired_;
+  }
+  castCentre_ = nextCentre_;
+  const int valid = caster_.cast(image, castCentre_, predicted_, hits_);
+  if (valid < options_.minValidFraction * caster_.rayCount()) {
+    if (++lostFrames_ >= options_.lostFramesBeforeReacquire) acquired_ = false;
+    return false;
+  }
+  lostFrames_ = 0;
+  return fitAndPredict();
+}
+
+}  // namespace pipescan::vision

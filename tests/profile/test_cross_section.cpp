@@ -1,0 +1,172 @@
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include <catch2/catch.hpp>
+
+#include "pipescan/geometry/rigid_transform.h"
+#include "pipescan/profile/axis_estimator.h"
+#include "pipescan/profile/cross_section_fitter.h"
+
+using namespace pipescan;
+using namespace pipescan::profile;
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+struct SyntheticSection {
+  RingScan ring;
+  Eigen::Vector3d axisInRig;
+  Eigen::Vector3d centreInRig;
+};
+
+// An elliptic pipe (semi-axes horizontal/vertical) seen by a rig whose pose in the pipe is given,
+// cut by the laser plane z_rig = planeZ. `defect(clockRad)` adds radial deviation (mm).
+template <typename Defect>
+SyntheticSection makeSection(int rays, double halfWidthMm, double halfHeightMm,
+                             const geometry::RigidTransform& rigFromPipe, double planeZ,
+                             double noiseMm, Defect defect, unsigned seed = 3) {
+  SyntheticSection out;
+  out.ring.points.resize(static_cast<std::size_t>(rays));
+  std::mt19937 random(seed);
+  std::normal_distribution<double> noise(0.0, noiseMm);
+  const Eigen::Vector3d axisRig = rigFromPipe.rotation * Eigen::Vector3d::UnitZ();
+  for (int i = 0; i < rays; ++i) {
+    const double phi = 2.0 * kPi * i / rays;
+    const double x = halfWidthMm * std::sin(phi);
+    const double y = -halfHeightMm * std::cos(phi);
+    const double clock = std::atan2(x, -y);
+    const double scale = 1.0 + (defect(clock) + noise(random)) / std::hypot(x, y);
+    // Point of the wall line (x, y, z) in the rig frame, z chosen to meet the plane.
+    const Eigen::Vector3d base = rigFromPipe * Eigen::Vector3d(scale * x, scale * y, 0.0);
+    const double z = (planeZ - base.z()) / axisRig.z();
+    const Eigen::Vector3d point = base + z * axisRig;
+    RingPoint& p = out.ring.points[static_cast<std::size_t>(i)];
+    p.positionMm = point.cast<float>();
+    p.valid = true;
+  }
+  const Eigen::Vector3d origin = rigFromPipe.translation;
+  out.centreInRig = origin + (planeZ - origin.z()) / axisRig.z() * axisRig;
+  out.axisInRig = axisRig;
+  return out;
+}
+
+geometry::RigidTransform tiltedRig(double yawDeg, double pitchDeg, Eigen::Vector3d offset) {
+  // The pipe seen from the rig: rotate the pipe frame by the inverse of the robot's heading.
+  geometry::RigidTransform rigFromPipe;
+  rigFromPipe.rotation = geometry::rotationFromYawPitchRoll(yawDeg, pitchDeg, 0.0).transpose();
+  rigFromPipe.translation = offset;
+  return rigFromPipe;
+}
+
+}  // namespace
+
+TEST_CASE("a tilted oval section is measured perpendicular to the axis", "[profile][section]") {
+  // 1 % oval 300 mm pipe, robot yawed 5 deg and pitched 4 deg, 30 mm off the axis.
+  const double a = 151.5, b = 148.5;
+  auto section = makeSection(3000, a, b, tiltedRig(5.0, 4.0, {-30.0, 20.0, 0.0}), 300.0, 0.1,
+                             [](double) { return 0.0; });
+  CrossSectionFitter fitter(1024, CrossSectionOptions{});
+  const geometry::Plane plane{Eigen::Vector3d::UnitZ(), -300.0};
+  const CrossSection fit = fitter.fit(section.ring, section.axisInRig, plane);
+  REQUIRE(fit.valid);
+  REQUIRE(section.ring.valid);
+  // Noise 0.1 mm over 1000 fitted points: the radius is known to ~0.005 mm; the oval model's
+  // second-order terms are ~e^2 R = 0.015 mm.
+  CHECK(section.ring.diameterMm == Approx(a + b).margin(0.05));
+  CHECK(section.ring.maxDiameterMm == Approx(2 * a).margin(0.1));
+  CHECK(section.ring.minDiameterMm == Approx(2 * b).margin(0.1));
+  CHECK(section.ring.ovalityPct == Approx(100.0 * (a - b) / (a + b)).margin(0.03));
+  CHECK((section.ring.centerMm - section.centreInRig).norm() < 0.05);
+  CHECK(section.ring.coveragePct == Approx(100.0));
+  // Clock angles follow FORMAT.md: the first ray is at the top.
+  CHECK((section.ring.points[0].clockDeg < 1.0f || section.ring.points[0].clockDeg > 359.0f));
+  const float quarter = section.ring.points[750].clockDeg;
+  CHECK(quarter == Approx(90.0f).margin(3.0f));
+}
+
+TEST_CASE("defects do not bias the diameter and show as local deviations", "[profile][section]") {
+  // The paper's defects: a 10 mm protrusion at 3 o'clock over 30 deg, a 3 mm hole at 8 o'clock.
+  auto defect = [](double clock) {
+    const double deg = std::fmod(clock * 180.0 / kPi + 360.0, 360.0);
+    if (deg > 75.0 && deg < 105.0) return -10.0;
+    if (deg > 235.0 && deg < 245.0) return 3.0;
+    return 0.0;
+  };
+  auto section = makeSection(3000, 150.0, 150.0, tiltedRig(0.0, 0.0, {0.0, 0.0, 0.0}), 300.0, 0.1,
+                             defect);
+  CrossSectionFitter fitter(1024, CrossSectionOptions{});
+  const CrossSection fit =
+      fitter.fit(section.ring, Eigen::Vector3d::UnitZ(), {Eigen::Vector3d::UnitZ(), -300.0});
+  REQUIRE(fit.valid);
+  CHECK(section.ring.diameterMm == Approx(300.0).margin(0.05));
+  CHECK(section.ring.ovalityPct < 0.05);
+  int protrusion = 0, hole = 0;
+  for (const RingPoint& point : section.ring.points) {
+    if (point.clockDeg > 80.0f && point.clockDeg < 100.0f) {
+      CHECK(point.localDeviationMm == Approx(-10.0f).margin(0.5f));
+      ++protrusion;
+    }
+    if (point.clockDeg > 237.0f && point.clockDeg < 243.0f) {
+      CHECK(point.localDeviationMm == Approx(3.0f).margin(0.5f));
+      ++hole;
+    }
+  }
+  CHECK(protrusion > 100);
+  CHECK(hole > 30);
+}
+
+TEST_CASE("the pipe axis follows from the ring centre's motion with odometry", "[profile][axis]") {
+  const Eigen::Vector3d axis = Eigen::Vector3d(-0.06, 0.05, 1.0).normalized();
+  const Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  // Travel ds along the rig z axis moves the piercing point by ds ((n.z)/(n.a) a - z).
+  const Eigen::Vector3d perMm = normal.z() / normal.dot(axis) * axis - Eigen::Vector3d::UnitZ();
+  AxisEstimator estimator(AxisEstimatorOptions{});
+  const Eigen::Vector3d fallback = Eigen::Vector3d::UnitZ();
+  std::mt19937 random(9);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  for (int frame = 0; frame < 300; ++frame) {
+    const double s = frame * 1.0;
+    const Eigen::Vector3d centre = Eigen::Vector3d(20.0, -10.0, 300.0) + s * perMm +
+                                   Eigen::Vector3d(noise(random), noise(random), 0.0);
+    estimator.addRing(s, centre);
+    if (frame == 10) CHECK(estimator.axis(fallback) == fallback);  // too little travel yet
+  }
+  REQUIRE(estimator.hasEstimate());
+  const Eigen::Vector3d estimate = estimator.axis(fallback);
+  // theta = (c - q) / L: 0.01 mm of centre noise over L = 300 mm is 5e-5 rad per ring, and the
+  // start's 40 mm line fit (1.4e-4 rad per axis) has decayed to ~40 % after 260 mm: 3e-4 is
+  // about 3 sigma.
+  CHECK(std::acos(std::min(1.0, estimate.dot(axis))) < 3e-4);
+}
+
+TEST_CASE("the axis estimate separates tilt from a turning heading", "[profile][axis]") {
+  // Exact kinematics: q' = theta(s), c = q + L theta, with a steering oscillation of 1.5 deg
+  // amplitude and 1.2 m period on top of a 3 deg yaw and -2 deg pitch.
+  const double lever = 300.0;
+  const double period = 1200.0;
+  auto theta = [&](double s) {
+    return Eigen::Vector2d(std::tan(3.0 * kPi / 180.0) + 0.026 * std::sin(2.0 * kPi * s / period),
+                           std::tan(-2.0 * kPi / 180.0));
+  };
+  AxisEstimator estimator(AxisEstimatorOptions{});
+  Eigen::Vector2d q(15.0, -10.0);
+  std::mt19937 random(4);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  double worstDeg = 0.0;
+  for (int frame = 0; frame <= 1500; ++frame) {
+    const double s = frame * 1.0;
+    if (frame > 0) q += 0.5 * (theta(s - 1.0) + theta(s));  // trapezoid on q' = theta
+    const Eigen::Vector2d c = q + lever * theta(s);
+    estimator.addRing(s, Eigen::Vector3d(c.x() + noise(random), c.y() + noise(random), lever));
+    // The start-up error (a straight-line fit ignores the turning) decays as exp(-s / L).
+    if (frame < 900) continue;
+    const Eigen::Vector3d estimate = estimator.axis(Eigen::Vector3d::UnitZ());
+    const Eigen::Vector3d truth = Eigen::Vector3d(theta(s).x(), theta(s).y(), 1.0).normalized();
+    worstDeg = std::max(worstDeg, std::acos(std::min(1.0, estimate.dot(truth))) * 180.0 / kPi);
+  }
+  // After 3 L the start-up error is below exp(-3) of L theta' (2.3 deg): 0.12 deg; noise adds
+  // ~0.01 deg.
+  CHECK(worstDeg < 0.15);
+}
