@@ -3,7 +3,7 @@
 set(PIPESCAN_BENCHES)
 include(${CMAKE_CURRENT_SOURCE_DIR}/benches.cmake)
 foreach(bench IN LISTS PIPESCAN_BENCHES)
-  add_executable(${bench} ${bench}.cpp bench_support.cpp)
+  add_executable(${bench} ${bench}.cpp bench_support.cpp allocation_counter.cpp paper_baseline.cpp)
   target_include_directories(${bench} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${bench} PRIVATE pipescan::core Threads::Threads)
   pipescan_set_warnings(${bench})

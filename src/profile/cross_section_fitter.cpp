@@ -14,6 +14,78 @@ namespace {
 constexpr float kPiF = std::numbers::pi_v<float>;
 }  // namespace
 
+double CrossSectionFitter::removeWaterLine(RingScan& ring, const CrossSection& section) {
+  // Candidates: points of the lower half well inside the fitted oval.
+  const Eigen::Vector3f centre = section.centreMm.cast<float>();
+  const Eigen::Vector3f right = section.rightAxis.cast<float>();
+  const Eigen::Vector3f down = section.downAxis.cast<float>();
+  std::size_t candidates = 0;
+  for (const RingPoint& point : ring.points) {
+    if (point.valid && point.clockDeg > 100.0f && point.clockDeg < 260.0f &&
+        point.localDeviationMm < -1.0f) {
+      ++candidates;
+    }
+  }
+  if (candidates < 20) return 0.0;
+  const std::size_t stride = std::max<std::size_t>(1, (candidates + u_.size() - 1) / u_.size());
+  std::size_t n = 0;
+  std::size_t seen = 0;
+  float minU = 1e30f;
+  float maxU = -1e30f;
+  for (const RingPoint& point : ring.points) {
+    if (!(point.valid && point.clockDeg > 100.0f && point.clockDeg < 260.0f &&
+          point.localDeviationMm < -1.0f)) {
+      continue;
+    }
+    if (seen++ % stride != 0 || n >= u_.size()) continue;
+    const Eigen::Vector3f relative = point.positionMm - centre;
+    u_[n] = relative.dot(right);
+    v_[n] = relative.dot(down);
+    minU = std::min(minU, u_[n]);
+    maxU = std::max(maxU, u_[n]);
+    ++n;
+  }
+  // Least-squares line v = m u + b.
+  double su = 0, sv = 0, suu = 0, suv = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double u = static_cast<double>(u_[i]);
+    const double v = static_cast<double>(v_[i]);
+    su += u;
+    sv += v;
+    suu += u * u;
+    suv += u * v;
+  }
+  const double count = static_cast<double>(n);
+  const double denominator = count * suu - su * su;
+  if (!(denominator > 0.0)) return 0.0;
+  const double slope = (count * suv - su * sv) / denominator;
+  const double intercept = (sv - slope * su) / count;
+  double squares = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double residual = static_cast<double>(v_[i]) - (slope * static_cast<double>(u_[i]) + intercept);
+    squares += residual * residual;
+  }
+  const double rms = std::sqrt(squares / count);
+  const double minChord = 2.0 * section.radiusMm * std::sin(0.5 * options_.waterMinArcDeg * std::numbers::pi / 180.0);
+  // A water surface is flat, nearly level in the section (the crawler stays upright), and long.
+  if (rms > options_.waterMaxRmsMm || std::abs(slope) > 0.27 ||
+      static_cast<double>(maxU - minU) < minChord || intercept <= 0.0) {
+    return 0.0;
+  }
+  const double tolerance = std::max(3.0 * rms, 1.0);
+  for (RingPoint& point : ring.points) {
+    if (!point.valid || point.clockDeg < 90.0f || point.clockDeg > 270.0f ||
+        point.localDeviationMm > -0.5f) {
+      continue;
+    }
+    const Eigen::Vector3f relative = point.positionMm - centre;
+    const double u = static_cast<double>(relative.dot(right));
+    const double v = static_cast<double>(relative.dot(down));
+    if (std::abs(v - (slope * u + intercept)) < tolerance) point.valid = false;
+  }
+  return std::max(section.modelRadiusMm(std::numbers::pi) - intercept, 0.0);
+}
+
 float fastAtan2(float y, float x) {
   // Octant reduction and a degree-11 odd minimax polynomial on [0, 1].
   const float ax = std::abs(x);
@@ -189,6 +261,12 @@ CrossSection CrossSectionFitter::fit(RingScan& ring, const Eigen::Vector3d& axis
       continue;
     }
     ++wallPoints;
+  }
+  section.valid = true;  // provisional: the water line search needs the section
+  ring.waterDepthMm = removeWaterLine(ring, section);
+  if (ring.waterDepthMm > 0.0) {
+    wallPoints = 0;
+    for (const RingPoint& point : ring.points) wallPoints += point.valid ? 1 : 0;
   }
   ring.coveragePct = coverage(wallPoints);
   const double ovalityAmplitude = std::hypot(c2, s2);

@@ -22,8 +22,14 @@ void requireRange(const std::string& name, double value, double min, double max)
 
 }  // namespace
 
+int rightRayCount(const ScanCoreOptions& options) {
+  return options.rightRayCount > 0 ? options.rightRayCount : std::min(options.rayCount, 2000);
+}
+
 void validateScanCoreOptions(const ScanCoreOptions& options) {
   requireRange("rays", options.rayCount, 1000, 12000);
+  if (options.rightRayCount != 0) requireRange("right_rays", options.rightRayCount, 500, 12000);
+  requireRange("plane.points_per_frame", options.planePointsPerFrame, 100, 12000);
   requireRange("stripe.min_contrast_dn", options.tracker.stripe.minContrastDn, 1.0, 250.0);
   requireRange("stripe.fine_half_window_px", options.tracker.stripe.fineHalfWindowPx, 2, 16);
   requireRange("stripe.track_half_window_px", options.tracker.stripe.trackHalfWindowPx, 2, 50);
@@ -48,16 +54,18 @@ ScanCore::ScanCore(const geometry::Rig& rig, const ScanCoreOptions& options)
       leftMap_(rig.left, rectification_, vision::StereoSide::Left, options.rectificationGridPx),
       rightMap_(rig.right, rectification_, vision::StereoSide::Right, options.rectificationGridPx),
       leftTracker_(options.rayCount, rig.left.widthPx, rig.left.heightPx, options.tracker),
-      rightTracker_(options.rayCount, rig.right.widthPx, rig.right.heightPx, options.tracker),
+      rightTracker_(rightRayCount(options), rig.right.widthPx, rig.right.heightPx,
+                    options.tracker),
       // Rectified rows can run a little outside the raw image.
-      matcher_(options.rayCount, -rig.left.heightPx / 2, rig.left.heightPx * 3 / 2, options.stereo),
+      matcher_(rightRayCount(options), -rig.left.heightPx / 2, rig.left.heightPx * 3 / 2,
+               options.stereo),
       planeEstimator_(options.rayCount, options.plane),
       fitter_(options.section.maxFitPoints, options.section),
       axisEstimator_(options.axis),
       odometry_(rig.mmPerCount()),
       rays_(static_cast<std::size_t>(options.rayCount)) {
   leftRect_.resize(rays_.size());
-  rightRect_.resize(rays_.size());
+  rightRect_.resize(static_cast<std::size_t>(rightRayCount(options)));
 }
 
 std::optional<geometry::Plane> ScanCore::laserPlane() const {
@@ -167,13 +175,18 @@ void ScanCore::endFrame(RingScan& ring) {
   ring.coveragePct = 0.0;
   ring.diameterMm = ring.minDiameterMm = ring.maxDiameterMm = ring.ovalityPct = 0.0;
   ring.fitRmsMm = 0.0;
+  ring.waterDepthMm = 0.0;
   ring.pose = {};
   for (RingPoint& point : ring.points) point.valid = false;
   if (!leftFound_) return;
 
   // The plane from this frame's well-conditioned stereo points (and the past frames').
   planeEstimator_.beginFrame();
-  for (std::size_t i = 0; i < rays; ++i) {
+  // An even subsample: a few thousand points per frame pin the plane far below the points' own
+  // noise, and the robust fit's cost grows with the count.
+  const std::size_t planeStride =
+      std::max<std::size_t>(1, rays / static_cast<std::size_t>(options_.planePointsPerFrame));
+  for (std::size_t i = 0; i < rays; i += planeStride) {
     const RayDepth& depth = rays_[i];
     if (!depth.hasStereo) continue;
     planeEstimator_.addPoint(depth.direction * depth.stereoRange, depth.stereoRangeSigma);
@@ -211,7 +224,7 @@ void ScanCore::endFrame(RingScan& ring) {
       // Disagreement beyond 5 sigma: the stereo match is wrong (e.g. a reflection); trust the
       // plane alone.
       if (std::abs(stereoRange - *planeRange) >
-          5.0 * std::hypot(stereoSigma, planeRangeSigma)) {
+          5.0 * std::sqrt(stereoSigma * stereoSigma + planeRangeSigma * planeRangeSigma)) {
         range = *planeRange;
         rangeSigma = planeRangeSigma;
         method = PointMethod::LaserPlane;
@@ -238,7 +251,9 @@ void ScanCore::endFrame(RingScan& ring) {
     const double acrossAxis = direction.cross(axis).norm();
     const double pixelMm = range * static_cast<double>(depth.pixelSigma) / focal;
     point.positionMm = position.cast<float>();
-    point.sigmaMm = static_cast<float>(std::hypot(rangeSigma * acrossAxis, pixelMm));
+    const double radialRangeSigma = rangeSigma * acrossAxis;
+    point.sigmaMm =
+        static_cast<float>(std::sqrt(radialRangeSigma * radialRangeSigma + pixelMm * pixelMm));
     point.quality = std::min(1.0f, hits[i].contrastDn / 100.0f);
     point.method = method;
     point.valid = true;

@@ -52,9 +52,9 @@ Circle2 fitCircleRobust(const float* x, const float* y, const unsigned char* use
     std::size_t n = 0;
     for (std::size_t i = 0; i < count; ++i) {
       if (!use[i]) continue;
-      const double residual = std::hypot(static_cast<double>(x[i]) - meanX - cx,
-                                         static_cast<double>(y[i]) - meanY - cy) -
-                              radius;
+      const double dx = static_cast<double>(x[i]) - meanX - cx;
+      const double dy = static_cast<double>(y[i]) - meanY - cy;
+      const double residual = std::sqrt(dx * dx + dy * dy) - radius;
       scratch[n++] = static_cast<float>(std::abs(residual));
     }
     scale = std::max(1.4826 * static_cast<double>(medianInPlace(scratch, n)), minScale);
@@ -68,7 +68,7 @@ Circle2 fitCircleRobust(const float* x, const float* y, const unsigned char* use
       if (!use[i]) continue;
       const double dx = static_cast<double>(x[i]) - meanX - cx;
       const double dy = static_cast<double>(y[i]) - meanY - cy;
-      const double distance = std::hypot(dx, dy);
+      const double distance = std::sqrt(dx * dx + dy * dy);
       if (distance <= 0.0) continue;
       const double residual = distance - radius;
       if (std::abs(residual) >= cutoff) continue;

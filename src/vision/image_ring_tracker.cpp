@@ -5,6 +5,10 @@
 
 namespace pipescan::vision {
 
+namespace {
+constexpr int kCircleFitPoints = 600;
+}  // namespace
+
 ImageRingTracker::ImageRingTracker(int rayCount, int imageWidth, int imageHeight,
                                    const RingTrackerOptions& options)
     : options_(options),
@@ -22,9 +26,12 @@ ImageRingTracker::ImageRingTracker(int rayCount, int imageWidth, int imageHeight
 
 bool ImageRingTracker::fitAndPredict() {
   const int rays = caster_.rayCount();
+  // The circle only places the next frame's rays: an even subsample of ~600 points fixes its
+  // centre to a few hundredths of a pixel at a fraction of the cost.
+  const int stride = std::max(1, rays / kCircleFitPoints);
   for (int ray = 0; ray < rays; ++ray) {
     const auto i = static_cast<std::size_t>(ray);
-    fitUse_[i] = hits_[i].valid ? 1 : 0;
+    fitUse_[i] = (hits_[i].valid && ray % stride == 0) ? 1 : 0;
     const Eigen::Vector2f point = hitPointPx(ray);
     fitX_[i] = point.x();
     fitY_[i] = point.y();
@@ -41,7 +48,7 @@ bool ImageRingTracker::fitAndPredict() {
     const auto i = static_cast<std::size_t>(ray);
     const Eigen::Vector2f direction = caster_.direction(ray);
     float radius = static_cast<float>(circle.radius);
-    if (hits_[i].valid && fitWeights_[i] > 0.0f) {
+    if (hits_[i].valid) {
       const Eigen::Vector2f relative(fitX_[i] - static_cast<float>(nextCentre_.x()),
                                      fitY_[i] - static_cast<float>(nextCentre_.y()));
       radius = relative.dot(direction);

@@ -170,3 +170,35 @@ TEST_CASE("the axis estimate separates tilt from a turning heading", "[profile][
   // ~0.01 deg.
   CHECK(worstDeg < 0.15);
 }
+
+TEST_CASE("standing water at the invert is found and left out of the wall", "[profile][section]") {
+  // Water 28 mm deep: the laser draws a flat chord over 73 deg at the bottom.
+  const double radius = 150.0, depth = 28.0;
+  auto section = makeSection(3000, radius, radius, tiltedRig(0.0, 0.0, {0.0, 0.0, 0.0}), 300.0,
+                             0.1, [](double) { return 0.0; });
+  const double surface = radius - depth;  // v of the water surface below the centre
+  int underWater = 0;
+  for (RingPoint& point : section.ring.points) {
+    const double x = static_cast<double>(point.positionMm.x());
+    const double y = static_cast<double>(point.positionMm.y());
+    if (y > surface) {
+      // The ray to this wall point meets the water surface first: put the point on it.
+      point.positionMm.x() = static_cast<float>(x * surface / y);
+      point.positionMm.y() = static_cast<float>(surface);
+      ++underWater;
+    }
+  }
+  CrossSectionFitter fitter(1024, CrossSectionOptions{});
+  const CrossSection fit =
+      fitter.fit(section.ring, Eigen::Vector3d::UnitZ(), {Eigen::Vector3d::UnitZ(), -300.0});
+  REQUIRE(fit.valid);
+  CHECK(section.ring.diameterMm == Approx(300.0).margin(0.05));
+  CHECK(section.ring.waterDepthMm == Approx(depth).margin(0.2));
+  int left = 0;
+  for (const RingPoint& point : section.ring.points) {
+    if (point.valid && static_cast<double>(point.positionMm.y()) > surface - 0.5) ++left;
+  }
+  // Only the points where the surface meets the wall (within the line tolerance) may remain.
+  CHECK(left < underWater / 50);
+  CHECK(section.ring.coveragePct == Approx(100.0 * (3000 - underWater) / 3000.0).margin(1.0));
+}

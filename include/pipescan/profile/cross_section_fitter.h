@@ -17,6 +17,8 @@ struct CrossSectionOptions {
   double maxWallDeviationFraction = 0.2;  ///< |local deviation| beyond this share of the radius
                                           ///< is not the wall (water line, reflection): invalid.
   double minCoveragePct = 30.0;    ///< A ring with less valid circumference is not measured.
+  double waterMaxRmsMm = 1.0;      ///< A water line is straight to within this RMS, mm.
+  double waterMinArcDeg = 15.0;    ///< ... and spans at least this much of the circumference.
 };
 
 /// The fitted cross-section in the plane perpendicular to the pipe axis.
@@ -51,6 +53,10 @@ class CrossSectionFitter {
   CrossSection fit(RingScan& ring, const Eigen::Vector3d& axis, const geometry::Plane& laserPlane);
 
  private:
+  // Finds a straight, nearly horizontal run of inward points at the invert (standing water: the
+  // laser draws on its flat surface), marks those points invalid and returns the water depth.
+  double removeWaterLine(RingScan& ring, const CrossSection& section);
+
   CrossSectionOptions options_;
   std::vector<float> u_;
   std::vector<float> v_;

@@ -61,6 +61,8 @@ struct RingScan {
   double ovalityPct = 0.0;     ///< ASTM F1216: 100 (max - mean) / mean.
   double coveragePct = 0.0;    ///< Share of the rays that gave a valid point.
   double fitRmsMm = 0.0;       ///< RMS radial residual of the inliers.
+  double waterDepthMm = 0.0;   ///< Standing water at the invert (its flat surface seen by the
+                               ///< laser; those points are not the wall and are invalid), 0: none.
   RobotPose pose;
 
   std::vector<RingPoint> points;  ///< One slot per ray; reserved once, never reallocated.

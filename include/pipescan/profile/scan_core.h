@@ -35,6 +35,11 @@ enum class AxisSource {
 /// Options of the whole per-frame measurement, validated and fixed at start-up.
 struct ScanCoreOptions {
   int rayCount = 3000;  ///< Rays (points) per revolution, 1000..12000.
+  /// Rays cast in the right image, whose stripe only serves as the polyline the left rows are
+  /// matched against: 0 means min(rayCount, 2000), spacing ~0.9 px on the ring, dense enough
+  /// that interpolating between its points costs no accuracy.
+  int rightRayCount = 0;
+  int planePointsPerFrame = 1500;  ///< Stereo points per frame fed to the plane estimate.
   vision::RingTrackerOptions tracker;
   vision::StereoMatchOptions stereo;
   vision::PlaneEstimatorOptions plane;
@@ -128,6 +133,9 @@ class ScanCore {
   std::optional<geometry::Plane> framePlane_;  // plane known at beginFrame (prediction)
   ScanCoreStats stats_;
 };
+
+/// The right image's ray count that `options` ask for (resolving 0).
+int rightRayCount(const ScanCoreOptions& options);
 
 /// Checks `options` and throws InputError naming the option and its valid range.
 void validateScanCoreOptions(const ScanCoreOptions& options);
