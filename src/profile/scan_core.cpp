@@ -221,13 +221,13 @@ void ScanCore::endFrame(RingScan& ring) {
     if (depth.hasStereo && planeRange) {
       const double stereoRange = depth.stereoRange;
       const double stereoSigma = depth.stereoRangeSigma;
-      // Disagreement beyond 5 sigma: the stereo match is wrong (e.g. a reflection); trust the
-      // plane alone.
+      // Disagreement beyond 5 sigma: either the stereo match or the left stripe itself is
+      // wrong (a stripe partly hidden behind a protrusion moves the left ray, and then both
+      // depths err differently). No measurement beats a wrong one.
       if (std::abs(stereoRange - *planeRange) >
           5.0 * std::sqrt(stereoSigma * stereoSigma + planeRangeSigma * planeRangeSigma)) {
-        range = *planeRange;
-        rangeSigma = planeRangeSigma;
-        method = PointMethod::LaserPlane;
+        ++stats_.rejectedPoints;
+        continue;
       } else {
         const double ws = 1.0 / (stereoSigma * stereoSigma);
         const double wp = 1.0 / (planeRangeSigma * planeRangeSigma);

@@ -24,6 +24,22 @@ ImageRingTracker::ImageRingTracker(int rayCount, int imageWidth, int imageHeight
       fitWeights_(hits_.size()),
       fitScratch_(hits_.size()) {}
 
+void ImageRingTracker::rejectDimHits() {
+  // The laser's brightness varies smoothly around the ring (within a factor ~2); a stripe much
+  // dimmer than the ring's typical one is partly hidden (behind a protrusion, at a hole's edge)
+  // and its centroid is pulled off the centre line.
+  std::size_t n = 0;
+  for (const StripeHit& hit : hits_) {
+    if (hit.valid) fitScratch_[n++] = hit.contrastDn;
+  }
+  if (n == 0) return;
+  const float threshold =
+      static_cast<float>(options_.minRelativeContrast) * medianInPlace(fitScratch_.data(), n);
+  for (StripeHit& hit : hits_) {
+    if (hit.valid && hit.contrastDn < threshold) hit.valid = false;
+  }
+}
+
 bool ImageRingTracker::fitAndPredict() {
   const int rays = caster_.rayCount();
   // The circle only places the next frame's rays: an even subsample of ~600 points fixes its
@@ -66,6 +82,7 @@ bool ImageRingTracker::acquire(const cv::Mat& image) {
   // Second pass from the fitted centre, searching near the fitted circle.
   castCentre_ = nextCentre_;
   const int valid = caster_.cast(image, castCentre_, predicted_, hits_);
+  rejectDimHits();
   if (valid < options_.minValidFraction * caster_.rayCount()) return false;
   return fitAndPredict();
 }
@@ -78,6 +95,7 @@ bool ImageRingTracker::track(const cv::Mat& image) {
   }
   castCentre_ = nextCentre_;
   const int valid = caster_.cast(image, castCentre_, predicted_, hits_);
+  rejectDimHits();
   if (valid < options_.minValidFraction * caster_.rayCount()) {
     if (++lostFrames_ >= options_.lostFramesBeforeReacquire) acquired_ = false;
     return false;

@@ -100,7 +100,7 @@ StripeHit StripeRayCaster::refine(const cv::Mat& image, const Eigen::Vector2d& c
     // their noise variance (read + shot), from which the centroid's variance follows.
     const float readVariance = static_cast<float>(options_.readNoiseDn * options_.readNoiseDn);
     const float gain = static_cast<float>(options_.shotNoiseGainDn);
-    float sumWeight = 0.0f, sumFirst = 0.0f, sumSecond = 0.0f, peak = 0.0f;
+    float sumWeight = 0.0f, sumFirst = 0.0f, sumSecond = 0.0f, sumThird = 0.0f, peak = 0.0f;
     float noise0 = 0.0f, noise1 = 0.0f, noise2 = 0.0f;
     for (int j = 0; j < count; ++j) {
       const float offset = static_cast<float>(j - half);
@@ -110,6 +110,7 @@ StripeHit StripeRayCaster::refine(const cv::Mat& image, const Eigen::Vector2d& c
       sumWeight += excess;
       sumFirst += excess * offset;
       sumSecond += excess * offset * offset;
+      sumThird += excess * offset * offset * offset;
       peak = std::max(peak, excess);
       const float variance = readVariance + gain * samples[j];
       noise0 += variance;
@@ -122,7 +123,13 @@ StripeHit StripeRayCaster::refine(const cv::Mat& image, const Eigen::Vector2d& c
     const float varianceSum =
         std::max(noise2 - 2.0f * shift * noise1 + shift * shift * noise0, 0.0f);
     hit.contrastDn = peak;
-    hit.widthPx = std::sqrt(std::max(sumSecond / sumWeight - shift * shift, 0.0f));
+    const float variance = std::max(sumSecond / sumWeight - shift * shift, 0.0f);
+    hit.widthPx = std::sqrt(variance);
+    // Skewness of the profile: a stripe partly hidden behind a protrusion (or split by an edge)
+    // is lopsided, and its centroid would sit off the true centre line.
+    const float thirdCentral = sumThird / sumWeight - 3.0f * shift * sumSecond / sumWeight +
+                               2.0f * shift * shift * shift;
+    hit.skewness = variance > 0.0f ? thirdCentral / (variance * hit.widthPx) : 0.0f;
     hit.sigmaPx = std::sqrt(varianceSum) / sumWeight;
     centre += shift;
     // Centred to a quarter pixel the window's asymmetry biases the centroid by < 0.005 px
@@ -132,6 +139,7 @@ StripeHit StripeRayCaster::refine(const cv::Mat& image, const Eigen::Vector2d& c
   hit.radiusPx = centre;
   hit.valid = hit.contrastDn >= static_cast<float>(options_.minContrastDn) &&
               hit.widthPx <= static_cast<float>(options_.maxWidthPx) &&
+              std::abs(hit.skewness) <= static_cast<float>(options_.maxSkewness) &&
               std::abs(centre - static_cast<float>(coarseRadiusPx)) <= static_cast<float>(half);
   return hit;
 }

@@ -1,3 +1,5 @@
-# Tests of the profile module.
+# Tests of the profile module (and the scan core end to end on the simulator).
 list(APPEND PIPESCAN_MODULE_TESTS
+  ${CMAKE_CURRENT_LIST_DIR}/test_cross_section.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/test_scan_accuracy.cpp
 )

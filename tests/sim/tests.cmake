@@ -1,3 +1,8 @@
 # Tests of the sim module.
 list(APPEND PIPESCAN_MODULE_TESTS
+  ${CMAKE_CURRENT_LIST_DIR}/test_pipe_model.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/test_scenario.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/test_simulator.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/test_trajectory.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/test_write_run.cpp
 )

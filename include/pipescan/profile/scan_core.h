@@ -59,6 +59,7 @@ struct ScanCoreStats {
   int stereoPoints = 0;  ///< Points with a well-conditioned stereo depth.
   int planePoints = 0;   ///< Points measured by the laser plane alone.
   int fusedPoints = 0;
+  int rejectedPoints = 0;  ///< Stereo and plane depths disagreed: no point.
   bool planeUpdated = false;
 };
 

@@ -17,6 +17,8 @@ struct RingTrackerOptions {
   double minValidFraction = 0.2;      ///< Fewer valid rays: the frame has no usable ring.
   int lostFramesBeforeReacquire = 3;  ///< Consecutive ring-less frames before a fresh search.
   double minCircleScalePx = 0.75;     ///< Floor of the robust residual scale of the circle fit.
+  double minRelativeContrast = 0.35;  ///< Stripes dimmer than this share of the ring's median
+                                      ///< contrast are partly hidden: rejected.
 };
 
 /// Follows the laser ring in one camera's raw image from frame to frame. Acquisition (first
@@ -55,6 +57,7 @@ class ImageRingTracker {
  private:
   bool acquire(const cv::Mat& image);
   bool fitAndPredict();
+  void rejectDimHits();
 
   RingTrackerOptions options_;
   StripeRayCaster caster_;

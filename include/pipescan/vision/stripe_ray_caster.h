@@ -17,6 +17,7 @@ struct StripeOptions {
   int fineHalfWindowPx = 5;          ///< Sub-pixel centroid window ±, px (about 3 stripe sigma).
   double minContrastDn = 18.0;       ///< Peak above the local background, 8-bit grey levels.
   double maxWidthPx = 4.5;           ///< Wider (rms) profiles are blobs/reflections, rejected.
+  double maxSkewness = 0.6;          ///< More lopsided profiles are partly occluded, rejected.
   double readNoiseDn = 2.0;          ///< Sensor read noise, for the per-point uncertainty.
   double shotNoiseGainDn = 0.25;     ///< Variance per grey level (photon transfer gain).
 };
@@ -26,6 +27,7 @@ struct StripeHit {
   float radiusPx = 0.0f;  ///< Sub-pixel stripe centre along the ray, px from the centre.
   float contrastDn = 0.0f;  ///< Peak above the local background.
   float widthPx = 0.0f;     ///< RMS width of the background-subtracted profile.
+  float skewness = 0.0f;    ///< Third standardised moment of the profile (0: symmetric).
   float sigmaPx = 0.0f;     ///< Expected 1-sigma error of radiusPx from image noise.
   bool valid = false;
 };
