@@ -48,6 +48,7 @@ template <typename Process>
 bench::Spread measureFps(const std::vector<FrameSet>& frames, int reps, Process&& process) {
   for (const FrameSet& frame : frames) process(frame);  // warm-up pass
   std::vector<double> fps;
+  fps.reserve(static_cast<std::size_t>(reps));
   for (int rep = 0; rep < reps; ++rep) {
     const double start = bench::nowSeconds();
     for (const FrameSet& frame : frames) process(frame);
@@ -92,12 +93,17 @@ int main(int argc, char** argv) {
     profile::ScanCore core(rig, options);
     profile::RingScan ring;
     for (const FrameSet& frame : frames) core.process(frame, ring);  // sizes the ring once
-    const std::uint64_t allocationsBefore = bench::allocationCount();
-    const bench::Spread fps =
-        measureFps(frames, arguments.reps, [&](const FrameSet& frame) { core.process(frame, ring); });
+    // Allocations counted inside process() only, not the harness's own bookkeeping.
+    std::uint64_t allocations = 0;
+    std::uint64_t calls = 0;
+    const bench::Spread fps = measureFps(frames, arguments.reps, [&](const FrameSet& frame) {
+      const std::uint64_t before = bench::allocationCount();
+      core.process(frame, ring);
+      allocations += bench::allocationCount() - before;
+      ++calls;
+    });
     const double allocationsPerFrame =
-        static_cast<double>(bench::allocationCount() - allocationsBefore) /
-        static_cast<double>(frames.size() * static_cast<std::size_t>(arguments.reps + 1));
+        static_cast<double>(allocations) / static_cast<double>(std::max<std::uint64_t>(calls, 1));
     char ours[64], target[16], paper[16];
     std::snprintf(ours, sizeof ours, "%.0f (%.0f-%.0f)", fps.median, fps.min, fps.max);
     std::snprintf(target, sizeof target, row.target ? ">= %d" : "-", row.target);

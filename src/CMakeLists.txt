@@ -1,7 +1,7 @@
-# The pure-algorithm library (STYLE.md "Layout"): common -> geometry -> vision -> profile -> map -> io -> sim.
+# The pure-algorithm library (STYLE.md "Layout"): common -> geometry -> vision -> profile -> map -> io -> report -> sim.
 # No threads, no I/O beyond files, no globals. Every executable, test and bench links it.
 # Each module lists its sources explicitly in its own sources.cmake.
-set(PIPESCAN_CORE_MODULES common geometry vision profile map io sim)
+set(PIPESCAN_CORE_MODULES common geometry vision profile map io report sim)
 set(PIPESCAN_CORE_SOURCES)
 foreach(module IN LISTS PIPESCAN_CORE_MODULES)
   include(${CMAKE_CURRENT_SOURCE_DIR}/${module}/sources.cmake)
@@ -15,4 +15,4 @@ target_include_directories(pipescan_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(pipescan_core PUBLIC ${OpenCV_LIBS} Eigen3::Eigen)
 pipescan_set_warnings(pipescan_core)
 
-# app is added by the top level once its commands exist
+add_subdirectory(app)

@@ -1,0 +1,29 @@
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "pipescan/map/defect.h"
+#include "pipescan/profile/ring_scan.h"
+
+namespace pipescan::report {
+
+/// profiles.csv's header line (FORMAT.md), without the newline.
+inline constexpr std::string_view kProfilesCsvHeader =
+    "frame,t_ns,distance_mm,center_x_mm,center_y_mm,diameter_mm,min_diameter_mm,"
+    "max_diameter_mm,ovality_pct,coverage_pct,valid";
+/// defects.csv's header line (FORMAT.md), without the newline.
+inline constexpr std::string_view kDefectsCsvHeader =
+    "id,kind,start_mm,end_mm,clock_from_deg,clock_to_deg,peak_mm,area_mm2";
+
+/// Appends one profiles.csv row for `ring`, with its newline, to `out`. A valid ring fills every
+/// column; an invalid ring writes frame, t_ns, distance_mm and coverage_pct and leaves the
+/// fitted columns (centre, diameters, ovality) empty, valid = 0. A non-finite number is written
+/// as an empty field. Numbers use '.' whatever the locale. Reuses `out`'s capacity.
+void appendProfileCsvRow(std::string& out, const profile::RingScan& ring);
+
+/// defects.csv's whole content (header and one row per defect, in the given order).
+std::string defectsCsv(const std::vector<map::Defect>& defects);
+
+}  // namespace pipescan::report
