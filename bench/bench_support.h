@@ -22,8 +22,7 @@ bool pinCurrentThread(int core);
 
 /// Seconds on the steady clock since an arbitrary epoch.
 inline double nowSeconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 /// Prints a rule of `width` dashes.

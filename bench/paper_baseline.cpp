@@ -26,15 +26,15 @@ PaperBaseline::PaperBaseline(const geometry::Rig& rig, int rayCount)
   cv::eigen2cv(Eigen::Matrix3d(rectification_.leftRectFromLeft()), r1);
   cv::eigen2cv(Eigen::Matrix3d(rectification_.rightRectFromRight()), r2);
   const double f = rectification_.focalPx();
-  const cv::Mat p1 = (cv::Mat_<double>(3, 3) << f, 0, rectification_.cxLeft(), 0, f,
-                      rectification_.cy(), 0, 0, 1);
+  const cv::Mat p1 =
+      (cv::Mat_<double>(3, 3) << f, 0, rectification_.cxLeft(), 0, f, rectification_.cy(), 0, 0, 1);
   const cv::Mat p2 = (cv::Mat_<double>(3, 3) << f, 0, rectification_.cxRight(), 0, f,
                       rectification_.cy(), 0, 0, 1);
   // Fixed-point maps: OpenCV's fastest remap path, so the baseline is not handicapped.
   cv::initUndistortRectifyMap(intrinsics(rig.left), distortion(rig.left), r1, p1, size, CV_16SC2,
                               leftMapA_, leftMapB_);
-  cv::initUndistortRectifyMap(intrinsics(rig.right), distortion(rig.right), r2, p2, size,
-                              CV_16SC2, rightMapA_, rightMapB_);
+  cv::initUndistortRectifyMap(intrinsics(rig.right), distortion(rig.right), r2, p2, size, CV_16SC2,
+                              rightMapA_, rightMapB_);
   points_.reserve(static_cast<std::size_t>(rayCount));
 }
 

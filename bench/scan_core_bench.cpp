@@ -32,12 +32,17 @@ Arguments parse(int argc, char** argv) {
   Arguments arguments;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string key = argv[i];
-    if (key == "--scenario") arguments.scenario = argv[i + 1];
-    else if (key == "--frames") arguments.frames = std::max(1, std::atoi(argv[i + 1]));
-    else if (key == "--reps") arguments.reps = std::max(3, std::atoi(argv[i + 1]));
-    else if (key == "--core") arguments.core = std::atoi(argv[i + 1]);
+    if (key == "--scenario")
+      arguments.scenario = argv[i + 1];
+    else if (key == "--frames")
+      arguments.frames = std::max(1, std::atoi(argv[i + 1]));
+    else if (key == "--reps")
+      arguments.reps = std::max(3, std::atoi(argv[i + 1]));
+    else if (key == "--core")
+      arguments.core = std::atoi(argv[i + 1]);
     else {
-      std::fprintf(stderr, "unknown option %s (known: --scenario --frames --reps --core)\n", argv[i]);
+      std::fprintf(stderr, "unknown option %s (known: --scenario --frames --reps --core)\n",
+                   argv[i]);
       std::exit(2);
     }
   }
@@ -63,7 +68,8 @@ int main(int argc, char** argv) {
   const Arguments arguments = parse(argc, argv);
   bench::pinCurrentThread(arguments.core);
   sim::Simulator simulator(sim::makeScenario(arguments.scenario));
-  std::fprintf(stderr, "rendering %d frames of %s...\n", arguments.frames, arguments.scenario.c_str());
+  std::fprintf(stderr, "rendering %d frames of %s...\n", arguments.frames,
+               arguments.scenario.c_str());
   std::vector<FrameSet> frames(static_cast<std::size_t>(arguments.frames));
   for (int i = 0; i < arguments.frames; ++i) {
     FrameSet rendered;
@@ -86,7 +92,8 @@ int main(int argc, char** argv) {
   const Row rows[] = {{1000, 1000, 60}, {3000, 600, 30}, {6000, 400, 10}, {12000, 0, 0}};
   bench::PaperBaseline baseline(rig, 3000);
   const bench::Spread baselineFps =
-      measureFps(frames, std::max(3, arguments.reps / 3), [&](const FrameSet& frame) { baseline.process(frame); });
+      measureFps(frames, std::max(3, arguments.reps / 3),
+                 [&](const FrameSet& frame) { baseline.process(frame); });
   for (const Row& row : rows) {
     profile::ScanCoreOptions options;
     options.rayCount = row.rays;
@@ -113,8 +120,9 @@ int main(int argc, char** argv) {
                 fps.median / baselineFps.median);
   }
   bench::printRule(96);
-  std::printf("paper-style baseline (remap both images, threshold, morphology, HoughCircles, ray\n"
-              "casting, row search; integer pixels): %.1f fps median (%.1f-%.1f), 3000 rays\n",
-              baselineFps.median, baselineFps.min, baselineFps.max);
+  std::printf(
+      "paper-style baseline (remap both images, threshold, morphology, HoughCircles, ray\n"
+      "casting, row search; integer pixels): %.1f fps median (%.1f-%.1f), 3000 rays\n",
+      baselineFps.median, baselineFps.min, baselineFps.max);
   return 0;
 }

@@ -39,8 +39,8 @@ CommandLine::CommandLine(const std::string& command, const std::vector<std::stri
       std::string known;
       for (const auto& option : valueOptions) known += " --" + option;
       for (const auto& option : flagOptions) known += " --" + option;
-      throw InputError("pipescan " + command_ + ": unknown option --" + name +
-                       " (known:" + known + ")");
+      throw InputError("pipescan " + command_ + ": unknown option --" + name + " (known:" + known +
+                       ")");
     }
   }
 }

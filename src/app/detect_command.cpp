@@ -43,7 +43,8 @@ int runDetectCommand(const std::vector<std::string>& arguments) {
   const cv::Mat loaded = cv::imread(path, cv::IMREAD_UNCHANGED);
   if (loaded.empty()) throw InputError(path + ": cannot read the image (missing or not an image)");
   if (loaded.depth() != CV_8U) {
-    throw InputError(path + ": expected an 8-bit image, got depth " + std::to_string(loaded.depth()));
+    throw InputError(path + ": expected an 8-bit image, got depth " +
+                     std::to_string(loaded.depth()));
   }
   cv::Mat grey;
   if (loaded.channels() == 1) {
@@ -67,10 +68,11 @@ int runDetectCommand(const std::vector<std::string>& arguments) {
                 path.c_str(), valid, rays, options.stripe.minContrastDn);
   } else {
     const auto& circle = tracker.lastCircle();
-    std::printf("%s: ring centre (%.2f, %.2f) px, radius %.2f px, %d of %d rays (%.1f %%), "
-                "circle residual %.2f px\n",
-                path.c_str(), circle.centre.x(), circle.centre.y(), circle.radius, valid, rays,
-                100.0 * valid / rays, circle.robustScale);
+    std::printf(
+        "%s: ring centre (%.2f, %.2f) px, radius %.2f px, %d of %d rays (%.1f %%), "
+        "circle residual %.2f px\n",
+        path.c_str(), circle.centre.x(), circle.centre.y(), circle.radius, valid, rays,
+        100.0 * valid / rays, circle.robustScale);
   }
 
   if (const auto csvPath = line.value("out")) {
@@ -91,8 +93,10 @@ int runDetectCommand(const std::vector<std::string>& arguments) {
     cv::cvtColor(grey, overlay, cv::COLOR_GRAY2BGR);
     if (found) {
       const auto& circle = tracker.lastCircle();
-      cv::circle(overlay, cv::Point(static_cast<int>(circle.centre.x()), static_cast<int>(circle.centre.y())),
-                 static_cast<int>(circle.radius), cv::Scalar(255, 128, 0), 1, cv::LINE_AA);
+      cv::circle(
+          overlay,
+          cv::Point(static_cast<int>(circle.centre.x()), static_cast<int>(circle.centre.y())),
+          static_cast<int>(circle.radius), cv::Scalar(255, 128, 0), 1, cv::LINE_AA);
     }
     for (int ray = 0; ray < rays; ++ray) {
       const auto& hit = tracker.hits()[static_cast<std::size_t>(ray)];

@@ -77,8 +77,9 @@ int runProcessCommand(const std::vector<std::string>& arguments) {
   outputOptions.overwrite = line.has("overwrite");
   report::ScanOutput output(*out, outputOptions);
 
-  const std::int64_t total =
-      frameLimit > 0 ? std::min<std::int64_t>(frameLimit, reader.frameCount()) : reader.frameCount();
+  const std::int64_t total = frameLimit > 0
+                                 ? std::min<std::int64_t>(frameLimit, reader.frameCount())
+                                 : reader.frameCount();
   ProgressLine progress("processing", total);
   profile::RingScan ring;
   std::int64_t frames = 0;
@@ -90,7 +91,8 @@ int runProcessCommand(const std::vector<std::string>& arguments) {
     const auto begin = std::chrono::steady_clock::now();
     core.process(*frame, ring);
     colourizer.colour(ring, frame->rgb);
-    processingSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+    processingSeconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
     output.addRing(ring);
     ++frames;
     progress.update(frames, formatDetail(ring, frames / std::max(processingSeconds, 1e-9)));

@@ -26,9 +26,8 @@ void ProgressLine::update(std::int64_t done, const std::string& detail) {
     if (decile == lastDecile_) return;
     lastDecile_ = decile;
     if (total_ > 0) {
-      std::fprintf(stderr, "%s %lld/%lld (%d%%) %s\n", label_.c_str(),
-                   static_cast<long long>(done), static_cast<long long>(total_), percent,
-                   detail.c_str());
+      std::fprintf(stderr, "%s %lld/%lld (%d%%) %s\n", label_.c_str(), static_cast<long long>(done),
+                   static_cast<long long>(total_), percent, detail.c_str());
     } else {
       std::fprintf(stderr, "%s %lld %s\n", label_.c_str(), static_cast<long long>(done),
                    detail.c_str());

@@ -7,13 +7,13 @@ namespace pipescan::geometry {
 
 Eigen::Matrix3d rotationFromYawPitchRoll(double yawDeg, double pitchDeg, double rollDeg) {
   constexpr double kRadPerDeg = std::numbers::pi / 180.0;
-  const Eigen::Matrix3d yaw = Eigen::AngleAxisd(yawDeg * kRadPerDeg, Eigen::Vector3d::UnitY())
-                                  .toRotationMatrix();
+  const Eigen::Matrix3d yaw =
+      Eigen::AngleAxisd(yawDeg * kRadPerDeg, Eigen::Vector3d::UnitY()).toRotationMatrix();
   // Positive pitch lifts the optical axis (towards -y); about +x that is a positive angle.
   const Eigen::Matrix3d pitch =
       Eigen::AngleAxisd(pitchDeg * kRadPerDeg, Eigen::Vector3d::UnitX()).toRotationMatrix();
-  const Eigen::Matrix3d roll = Eigen::AngleAxisd(rollDeg * kRadPerDeg, Eigen::Vector3d::UnitZ())
-                                   .toRotationMatrix();
+  const Eigen::Matrix3d roll =
+      Eigen::AngleAxisd(rollDeg * kRadPerDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   return yaw * pitch * roll;
 }
 

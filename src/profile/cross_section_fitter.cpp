@@ -62,11 +62,13 @@ double CrossSectionFitter::removeWaterLine(RingScan& ring, const CrossSection& s
   const double intercept = (sv - slope * su) / count;
   double squares = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    const double residual = static_cast<double>(v_[i]) - (slope * static_cast<double>(u_[i]) + intercept);
+    const double residual =
+        static_cast<double>(v_[i]) - (slope * static_cast<double>(u_[i]) + intercept);
     squares += residual * residual;
   }
   const double rms = std::sqrt(squares / count);
-  const double minChord = 2.0 * section.radiusMm * std::sin(0.5 * options_.waterMinArcDeg * std::numbers::pi / 180.0);
+  const double minChord =
+      2.0 * section.radiusMm * std::sin(0.5 * options_.waterMinArcDeg * std::numbers::pi / 180.0);
   // A water surface is flat, nearly level in the section (the crawler stays upright), and long.
   if (rms > options_.waterMaxRmsMm || std::abs(slope) > 0.27 ||
       static_cast<double>(maxU - minU) < minChord || intercept <= 0.0) {
@@ -94,8 +96,10 @@ float fastAtan2(float y, float x) {
   if (big == 0.0f) return 0.0f;
   const float a = std::min(ax, ay) / big;
   const float s = a * a;
-  float r = ((((-0.0117212f * s + 0.05265332f) * s - 0.11643287f) * s + 0.19354346f) * s -
-             0.33262347f) * s + 0.99997726f;
+  float r =
+      ((((-0.0117212f * s + 0.05265332f) * s - 0.11643287f) * s + 0.19354346f) * s - 0.33262347f) *
+          s +
+      0.99997726f;
   r *= a;
   if (ay > ax) r = 0.5f * kPiF - r;
   if (x < 0.0f) r = kPiF - r;
@@ -230,10 +234,11 @@ CrossSection CrossSectionFitter::fit(RingScan& ring, const Eigen::Vector3d& axis
   // The axis through the fitted centre, pierced with the laser plane.
   const Eigen::Vector3d centreProjected = origin + cu * section.rightAxis + cv * section.downAxis;
   const double along = laserPlane.normal.dot(axis);
-  section.centreMm = std::abs(along) > 1e-6
-                         ? Eigen::Vector3d(centreProjected -
-                                           (laserPlane.signedDistance(centreProjected) / along) * axis)
-                         : centreProjected;
+  section.centreMm =
+      std::abs(along) > 1e-6
+          ? Eigen::Vector3d(centreProjected -
+                            (laserPlane.signedDistance(centreProjected) / along) * axis)
+          : centreProjected;
 
   // Per-point outputs for every valid point; gross outliers are not the wall.
   const double maxDeviation = options_.maxWallDeviationFraction * radius;

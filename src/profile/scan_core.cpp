@@ -54,8 +54,7 @@ ScanCore::ScanCore(const geometry::Rig& rig, const ScanCoreOptions& options)
       leftMap_(rig.left, rectification_, vision::StereoSide::Left, options.rectificationGridPx),
       rightMap_(rig.right, rectification_, vision::StereoSide::Right, options.rectificationGridPx),
       leftTracker_(options.rayCount, rig.left.widthPx, rig.left.heightPx, options.tracker),
-      rightTracker_(rightRayCount(options), rig.right.widthPx, rig.right.heightPx,
-                    options.tracker),
+      rightTracker_(rightRayCount(options), rig.right.widthPx, rig.right.heightPx, options.tracker),
       // Rectified rows can run a little outside the raw image.
       matcher_(rightRayCount(options), -rig.left.heightPx / 2, rig.left.heightPx * 3 / 2,
                options.stereo),
@@ -90,8 +89,8 @@ bool ScanCore::beginFrame(const FrameSet& frame) {
   rightFound_ = rightTracker_.track(frame.right);
   framePlane_ = laserPlane();
 
-  auto rectifyRing = [](const vision::ImageRingTracker& tracker, const vision::RectificationMap& map,
-                        vision::RectifiedRing& out) {
+  auto rectifyRing = [](const vision::ImageRingTracker& tracker,
+                        const vision::RectificationMap& map, vision::RectifiedRing& out) {
     int count = 0;
     const auto& hits = tracker.hits();
     for (int ray = 0; ray < tracker.rayCount(); ++ray) {
@@ -135,7 +134,8 @@ void ScanCore::triangulateRays(int begin, int end) {
     if (!leftFound_ || !leftRect_.valid[i]) continue;
     const Eigen::Vector2f& leftPx = leftRect_.pointPx[i];
     const Eigen::Vector2d normalized = rectification_.unrectifyLeft(leftPx.cast<double>());
-    const Eigen::Vector3d direction = Eigen::Vector3d(normalized.x(), normalized.y(), 1.0).normalized();
+    const Eigen::Vector3d direction =
+        Eigen::Vector3d(normalized.x(), normalized.y(), 1.0).normalized();
     depth.direction = direction.cast<float>();
     depth.pixelSigma = leftRect_.sigmaPx[i];
     depth.hasRay = true;
@@ -259,9 +259,15 @@ void ScanCore::endFrame(RingScan& ring) {
     point.valid = true;
     point.hasColour = false;
     switch (method) {
-      case PointMethod::Stereo: ++stats_.stereoPoints; break;
-      case PointMethod::LaserPlane: ++stats_.planePoints; break;
-      case PointMethod::Fused: ++stats_.fusedPoints; break;
+      case PointMethod::Stereo:
+        ++stats_.stereoPoints;
+        break;
+      case PointMethod::LaserPlane:
+        ++stats_.planePoints;
+        break;
+      case PointMethod::Fused:
+        ++stats_.fusedPoints;
+        break;
     }
   }
 

@@ -9,7 +9,8 @@
 
 namespace pipescan::vision {
 
-LaserPlaneEstimator::LaserPlaneEstimator(int maxPointsPerFrame, const PlaneEstimatorOptions& options)
+LaserPlaneEstimator::LaserPlaneEstimator(int maxPointsPerFrame,
+                                         const PlaneEstimatorOptions& options)
     : options_(options),
       points_(static_cast<std::size_t>(maxPointsPerFrame)),
       sigmas_(static_cast<std::size_t>(maxPointsPerFrame)),
@@ -76,11 +77,12 @@ bool LaserPlaneEstimator::endFrame() {
   double cutoff = 0.0;
   for (int round = 0; round < 3; ++round) {
     for (std::size_t i = 0; i < count; ++i) {
-      scratch_[i] = static_cast<float>(
-          std::abs(estimate->signedDistance(points_[i].cast<double>())) /
-          static_cast<double>(sigmas_[i]));
+      scratch_[i] =
+          static_cast<float>(std::abs(estimate->signedDistance(points_[i].cast<double>())) /
+                             static_cast<double>(sigmas_[i]));
     }
-    const double scale = std::max(1.4826 * static_cast<double>(medianInPlace(scratch_.data(), count)), 1.0);
+    const double scale =
+        std::max(1.4826 * static_cast<double>(medianInPlace(scratch_.data(), count)), 1.0);
     cutoff = 4.685 * scale;
     accumulate([&](std::size_t i) {
       const double z = std::abs(estimate->signedDistance(points_[i].cast<double>())) /

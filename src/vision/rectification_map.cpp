@@ -28,7 +28,8 @@ RectificationMap::RectificationMap(const geometry::CameraModel& camera,
   }
 }
 
-bool RectificationMap::rectifyExact(const Eigen::Vector2d& pixel, Eigen::Vector2d& rectified) const {
+bool RectificationMap::rectifyExact(const Eigen::Vector2d& pixel,
+                                    Eigen::Vector2d& rectified) const {
   const auto normalized = camera_.unproject(pixel);
   if (!normalized) return false;
   rectified = side_ == StereoSide::Left ? rectification_.rectifyLeft(*normalized)

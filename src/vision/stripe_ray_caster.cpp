@@ -31,10 +31,10 @@ inline bool insideForBilinear(const cv::Mat& image, float x, float y) {
 StripeRayCaster::StripeRayCaster(int rayCount, const StripeOptions& options)
     : options_(options), directions_(static_cast<std::size_t>(std::max(rayCount, 1))) {
   for (std::size_t i = 0; i < directions_.size(); ++i) {
-    const double angle = 2.0 * std::numbers::pi * static_cast<double>(i) /
-                         static_cast<double>(directions_.size());
-    directions_[i] = Eigen::Vector2f(static_cast<float>(std::sin(angle)),
-                                     static_cast<float>(-std::cos(angle)));
+    const double angle =
+        2.0 * std::numbers::pi * static_cast<double>(i) / static_cast<double>(directions_.size());
+    directions_[i] =
+        Eigen::Vector2f(static_cast<float>(std::sin(angle)), static_cast<float>(-std::cos(angle)));
   }
 }
 
@@ -127,8 +127,8 @@ StripeHit StripeRayCaster::refine(const cv::Mat& image, const Eigen::Vector2d& c
     hit.widthPx = std::sqrt(variance);
     // Skewness of the profile: a stripe partly hidden behind a protrusion (or split by an edge)
     // is lopsided, and its centroid would sit off the true centre line.
-    const float thirdCentral = sumThird / sumWeight - 3.0f * shift * sumSecond / sumWeight +
-                               2.0f * shift * shift * shift;
+    const float thirdCentral =
+        sumThird / sumWeight - 3.0f * shift * sumSecond / sumWeight + 2.0f * shift * shift * shift;
     hit.skewness = variance > 0.0f ? thirdCentral / (variance * hit.widthPx) : 0.0f;
     hit.sigmaPx = std::sqrt(varianceSum) / sumWeight;
     centre += shift;
@@ -154,7 +154,8 @@ int StripeRayCaster::cast(const cv::Mat& image, const Eigen::Vector2d& centrePx,
   float neighbourRadius = -1.0f;
   for (int ray = 0; ray < rays; ++ray) {
     StripeHit hit;
-    const float predicted = havePrediction ? predictedRadiusPx[static_cast<std::size_t>(ray)] : -1.0f;
+    const float predicted =
+        havePrediction ? predictedRadiusPx[static_cast<std::size_t>(ray)] : -1.0f;
     // Cheapest first: the stripe is continuous, so the neighbouring ray's radius is the best
     // guess; then the previous frame's radius for this ray; then the whole ray.
     if (neighbourRadius > 0.0f) {
@@ -164,7 +165,8 @@ int StripeRayCaster::cast(const cv::Mat& image, const Eigen::Vector2d& centrePx,
       if (hit.valid && std::abs(hit.radiusPx - neighbourRadius) > 2.0f) hit.valid = false;
     }
     if (!hit.valid && neighbourRadius > 0.0f) {
-      hit = castRay(image, centrePx, ray, neighbourRadius - static_cast<float>(options_.trackHalfWindowPx),
+      hit = castRay(image, centrePx, ray,
+                    neighbourRadius - static_cast<float>(options_.trackHalfWindowPx),
                     neighbourRadius + static_cast<float>(options_.trackHalfWindowPx));
       // A peak on the window's edge means the stripe lies outside it: search wider.
       if (hit.valid && std::abs(hit.radiusPx - neighbourRadius) >
@@ -173,7 +175,8 @@ int StripeRayCaster::cast(const cv::Mat& image, const Eigen::Vector2d& centrePx,
       }
     }
     if (!hit.valid && predicted > 0.0f) {
-      hit = castRay(image, centrePx, ray, predicted - static_cast<float>(options_.predictHalfWindowPx),
+      hit = castRay(image, centrePx, ray,
+                    predicted - static_cast<float>(options_.predictHalfWindowPx),
                     predicted + static_cast<float>(options_.predictHalfWindowPx));
     }
     if (!hit.valid && !havePrediction) {

@@ -78,9 +78,9 @@ TEST_CASE("undistortion agrees with cv::undistortPoints where OpenCV converges",
   }
   std::vector<cv::Point2d> expected;
   // Many iterations so that OpenCV's fixed-point iteration reaches its own limit.
-  cv::undistortPoints(pixels, expected, intrinsics(camera), distortion(camera), cv::noArray(),
-                      cv::noArray(),
-                      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 500, 1e-14));
+  cv::undistortPoints(
+      pixels, expected, intrinsics(camera), distortion(camera), cv::noArray(), cv::noArray(),
+      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 500, 1e-14));
   for (std::size_t i = 0; i < pixels.size(); ++i) {
     const auto normalized = camera.unproject({pixels[i].x, pixels[i].y});
     REQUIRE(normalized.has_value());

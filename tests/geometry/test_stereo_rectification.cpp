@@ -36,9 +36,9 @@ TEST_CASE("a point projected into both cameras triangulates back", "[geometry][s
   const Rig rig = stereoRig();
   const StereoRectification rectification(rig);
   CHECK(rectification.baselineMm() == Approx(rig.baselineMm()).epsilon(1e-9));
-  for (const Eigen::Vector3d& point : {Eigen::Vector3d(120.0, -80.0, 300.0),
-                                      Eigen::Vector3d(-140.0, 30.0, 260.0),
-                                      Eigen::Vector3d(10.0, 150.0, 310.0)}) {
+  for (const Eigen::Vector3d& point :
+       {Eigen::Vector3d(120.0, -80.0, 300.0), Eigen::Vector3d(-140.0, 30.0, 260.0),
+        Eigen::Vector3d(10.0, 150.0, 310.0)}) {
     const Eigen::Vector2d leftPixel = rig.left.project(point);
     const Eigen::Vector2d rightPixel = rig.right.project(rig.rightFromLeft * point);
     const Eigen::Vector2d leftRect = rectification.rectifyLeft(*rig.left.unproject(leftPixel));

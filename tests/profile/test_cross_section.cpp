@@ -94,8 +94,8 @@ TEST_CASE("defects do not bias the diameter and show as local deviations", "[pro
     if (deg > 235.0 && deg < 245.0) return 3.0;
     return 0.0;
   };
-  auto section = makeSection(3000, 150.0, 150.0, tiltedRig(0.0, 0.0, {0.0, 0.0, 0.0}), 300.0, 0.1,
-                             defect);
+  auto section =
+      makeSection(3000, 150.0, 150.0, tiltedRig(0.0, 0.0, {0.0, 0.0, 0.0}), 300.0, 0.1, defect);
   CrossSectionFitter fitter(1024, CrossSectionOptions{});
   const CrossSection fit =
       fitter.fit(section.ring, Eigen::Vector3d::UnitZ(), {Eigen::Vector3d::UnitZ(), -300.0});
@@ -174,8 +174,8 @@ TEST_CASE("the axis estimate separates tilt from a turning heading", "[profile][
 TEST_CASE("standing water at the invert is found and left out of the wall", "[profile][section]") {
   // Water 28 mm deep: the laser draws a flat chord over 73 deg at the bottom.
   const double radius = 150.0, depth = 28.0;
-  auto section = makeSection(3000, radius, radius, tiltedRig(0.0, 0.0, {0.0, 0.0, 0.0}), 300.0,
-                             0.1, [](double) { return 0.0; });
+  auto section = makeSection(3000, radius, radius, tiltedRig(0.0, 0.0, {0.0, 0.0, 0.0}), 300.0, 0.1,
+                             [](double) { return 0.0; });
   const double surface = radius - depth;  // v of the water surface below the centre
   int underWater = 0;
   for (RingPoint& point : section.ring.points) {

@@ -80,7 +80,8 @@ Score score(const std::string& scenario, int frames, int step, int rays = 3000,
     const double visibleShare = static_cast<double>(visible) / 720.0;
     result.worstCoveragePct =
         std::min(result.worstCoveragePct, 100.0 * wallPoints / (visibleShare * rays));
-    result.worstYawErrorDeg = std::max(result.worstYawErrorDeg, std::abs(ring.pose.yawDeg - truth.yawDeg));
+    result.worstYawErrorDeg =
+        std::max(result.worstYawErrorDeg, std::abs(ring.pose.yawDeg - truth.yawDeg));
     result.worstPitchErrorDeg =
         std::max(result.worstPitchErrorDeg, std::abs(ring.pose.pitchDeg - truth.pitchDeg));
   }

@@ -21,12 +21,14 @@ TEST_CASE("the robust circle fit ignores a fifth of gross outliers", "[vision][f
     const double angle = 2.0 * std::numbers::pi * static_cast<double>(i) / n;
     double radius = 200.0;
     // A water line: the bottom fifth lies on a chord, far inside the circle.
-    if (i > 400 && i < 600) radius = 200.0 * std::cos(std::numbers::pi / 5.0) / std::abs(std::cos(angle - std::numbers::pi));
+    if (i > 400 && i < 600)
+      radius =
+          200.0 * std::cos(std::numbers::pi / 5.0) / std::abs(std::cos(angle - std::numbers::pi));
     x[i] = static_cast<float>(50.0 + radius * std::sin(angle)) + noise(random);
     y[i] = static_cast<float>(-30.0 - radius * std::cos(angle)) + noise(random);
   }
-  const Circle2 circle = fitCircleRobust(x.data(), y.data(), use.data(), n, 0.1, weights.data(),
-                                         scratch.data());
+  const Circle2 circle =
+      fitCircleRobust(x.data(), y.data(), use.data(), n, 0.1, weights.data(), scratch.data());
   REQUIRE(circle.valid);
   // 800 good points with 0.3 px noise: the centre is known to ~0.02; 0.1 leaves room.
   CHECK(circle.centre.x() == Approx(50.0).margin(0.1));
@@ -42,7 +44,8 @@ TEST_CASE("row matching picks the crossing on the same side at the predicted dis
   const float cx = 500.0f, cy = 360.0f, radius = 280.0f;
   for (int i = 0; i < n; ++i) {
     const float angle = 2.0f * std::numbers::pi_v<float> * static_cast<float>(i) / n;
-    right.pointPx[static_cast<std::size_t>(i)] = {cx + radius * std::sin(angle), cy - radius * std::cos(angle)};
+    right.pointPx[static_cast<std::size_t>(i)] = {cx + radius * std::sin(angle),
+                                                  cy - radius * std::cos(angle)};
     right.sigmaPx[static_cast<std::size_t>(i)] = 0.05f;
     right.valid[static_cast<std::size_t>(i)] = 1;
   }
@@ -52,7 +55,8 @@ TEST_CASE("row matching picks the crossing on the same side at the predicted dis
   const float disparity = 110.0f;
   // A left point at 60 degrees from the top on the right side of its ring.
   const float angle = std::numbers::pi_v<float> / 3.0f;
-  const Eigen::Vector2f left(cx + disparity + radius * std::sin(angle), cy - radius * std::cos(angle));
+  const Eigen::Vector2f left(cx + disparity + radius * std::sin(angle),
+                             cy - radius * std::cos(angle));
   const StereoMatch match = matcher.match(left, 0.05f, cx + disparity, disparity);
   REQUIRE(match.found);
   CHECK(match.wellConditioned);
@@ -65,7 +69,8 @@ TEST_CASE("row matching picks the crossing on the same side at the predicted dis
   REQUIRE(other.found);
   CHECK(leftSide.x() - other.xRightPx == Approx(disparity).margin(0.01));
   // Near the top the stripe runs along the row: found but flagged ill-conditioned.
-  const Eigen::Vector2f top(cx + disparity + radius * std::sin(0.02f), cy - radius * std::cos(0.02f));
+  const Eigen::Vector2f top(cx + disparity + radius * std::sin(0.02f),
+                            cy - radius * std::cos(0.02f));
   const StereoMatch flat = matcher.match(top, 0.05f, cx + disparity, disparity);
   CHECK_FALSE(flat.wellConditioned);
 }
@@ -76,7 +81,8 @@ TEST_CASE("gaps in the right ring are not bridged", "[vision][stereo]") {
   right.resize(n);
   for (int i = 0; i < n; ++i) {
     const float angle = 2.0f * std::numbers::pi_v<float> * static_cast<float>(i) / n;
-    right.pointPx[static_cast<std::size_t>(i)] = {400.0f + 280.0f * std::sin(angle), 360.0f - 280.0f * std::cos(angle)};
+    right.pointPx[static_cast<std::size_t>(i)] = {400.0f + 280.0f * std::sin(angle),
+                                                  360.0f - 280.0f * std::cos(angle)};
     right.sigmaPx[static_cast<std::size_t>(i)] = 0.05f;
     // Rays 230..270 (around 3 o'clock) saw nothing.
     right.valid[static_cast<std::size_t>(i)] = (i >= 230 && i <= 270) ? 0 : 1;

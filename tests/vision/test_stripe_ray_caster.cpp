@@ -87,8 +87,8 @@ TEST_CASE("the tracker acquires a ring off-centre and ignores a fainter ghost ri
           "[vision][tracker]") {
   cv::Mat image = syntheticRingImage(660, 480, kCx + 25.0, kCy - 15.0, kRadius, 1.6, 160.0, 20.0);
   // A fainter ghost ring (a reflection) inside the true one.
-  const cv::Mat ghost = syntheticRingImage(660, 480, kCx + 10.0, kCy - 5.0, 0.75 * kRadius, 1.6,
-                                           70.0, 0.0);
+  const cv::Mat ghost =
+      syntheticRingImage(660, 480, kCx + 10.0, kCy - 5.0, 0.75 * kRadius, 1.6, 70.0, 0.0);
   image += ghost;
   ImageRingTracker tracker(2000, 660, 480, RingTrackerOptions{});
   REQUIRE(tracker.track(image));

@@ -66,8 +66,8 @@ struct CameraModel {
 
   /// True when `pixel` lies inside the image, `marginPx` away from its border.
   bool contains(const Eigen::Vector2d& pixel, double marginPx = 0.0) const {
-    return pixel.x() >= marginPx && pixel.y() >= marginPx &&
-           pixel.x() <= widthPx - 1 - marginPx && pixel.y() <= heightPx - 1 - marginPx;
+    return pixel.x() >= marginPx && pixel.y() >= marginPx && pixel.x() <= widthPx - 1 - marginPx &&
+           pixel.y() <= heightPx - 1 - marginPx;
   }
 
   /// The 3x3 intrinsic matrix K.

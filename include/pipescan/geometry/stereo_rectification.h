@@ -17,7 +17,7 @@ class StereoRectification {
   /// (|T.x| dominant, right camera to the +x side).
   explicit StereoRectification(const Rig& rig);
 
-  double focalPx() const { return focalPx_; }     ///< Rectified focal length f, px.
+  double focalPx() const { return focalPx_; }        ///< Rectified focal length f, px.
   double baselineMm() const { return baselineMm_; }  ///< Rectified baseline B, mm.
   double cxLeft() const { return cxLeft_; }
   double cxRight() const { return cxRight_; }
@@ -54,7 +54,8 @@ class StereoRectification {
  private:
   Eigen::Vector2d rectify(const Eigen::Matrix3d& rectFromCamera, double cx,
                           const Eigen::Vector2d& normalized) const {
-    const Eigen::Vector3d ray = rectFromCamera * Eigen::Vector3d(normalized.x(), normalized.y(), 1.0);
+    const Eigen::Vector3d ray =
+        rectFromCamera * Eigen::Vector3d(normalized.x(), normalized.y(), 1.0);
     return {focalPx_ * ray.x() / ray.z() + cx, focalPx_ * ray.y() / ray.z() + cy_};
   }
 

@@ -8,9 +8,9 @@ namespace pipescan::profile {
 
 /// Tuning of the pipe-axis estimate.
 struct AxisEstimatorOptions {
-  double initTravelMm = 40.0;   ///< Travel used to start the estimate (a straight-line fit).
+  double initTravelMm = 40.0;    ///< Travel used to start the estimate (a straight-line fit).
   double sampleSpacingMm = 1.0;  ///< Keep one ring centre per this much travel.
-  double maxTiltDeg = 15.0;     ///< Estimates tilted more than this are implausible: fallback.
+  double maxTiltDeg = 15.0;      ///< Estimates tilted more than this are implausible: fallback.
 };
 
 /// Estimates the pipe axis in the rig frame from how the ring centre moves with odometry.

@@ -11,14 +11,14 @@ namespace pipescan::profile {
 
 /// Tuning of the cross-section fit.
 struct CrossSectionOptions {
-  double minScaleMm = 0.08;        ///< Floor of the robust residual scale (sensor noise level).
-  int maxFitPoints = 1024;         ///< The fit uses an even subsample of at most this many points.
-  int iterations = 5;              ///< Gauss-Newton rounds of the oval model.
+  double minScaleMm = 0.08;  ///< Floor of the robust residual scale (sensor noise level).
+  int maxFitPoints = 1024;   ///< The fit uses an even subsample of at most this many points.
+  int iterations = 5;        ///< Gauss-Newton rounds of the oval model.
   double maxWallDeviationFraction = 0.2;  ///< |local deviation| beyond this share of the radius
                                           ///< is not the wall (water line, reflection): invalid.
-  double minCoveragePct = 30.0;    ///< A ring with less valid circumference is not measured.
-  double waterMaxRmsMm = 1.0;      ///< A water line is straight to within this RMS, mm.
-  double waterMinArcDeg = 15.0;    ///< ... and spans at least this much of the circumference.
+  double minCoveragePct = 30.0;           ///< A ring with less valid circumference is not measured.
+  double waterMaxRmsMm = 1.0;             ///< A water line is straight to within this RMS, mm.
+  double waterMinArcDeg = 15.0;  ///< ... and spans at least this much of the circumference.
 };
 
 /// The fitted cross-section in the plane perpendicular to the pipe axis.
@@ -26,8 +26,8 @@ struct CrossSection {
   Eigen::Vector3d rightAxis = Eigen::Vector3d::UnitX();  ///< Section basis (rig frame): clock 90.
   Eigen::Vector3d downAxis = Eigen::Vector3d::UnitY();   ///< Clock 180.
   Eigen::Vector3d centreMm = Eigen::Vector3d::Zero();    ///< Axis meets the laser plane (rig).
-  double radiusMm = 0.0;   ///< Mean radius (the fitted circle).
-  double cos2Mm = 0.0;     ///< Ovality harmonics: r(clock) = R + c cos 2θ + s sin 2θ.
+  double radiusMm = 0.0;                                 ///< Mean radius (the fitted circle).
+  double cos2Mm = 0.0;  ///< Ovality harmonics: r(clock) = R + c cos 2θ + s sin 2θ.
   double sin2Mm = 0.0;
   double rmsMm = 0.0;
   int inliers = 0;

@@ -17,18 +17,18 @@ enum class PointMethod : std::uint8_t {
 /// One measured point of the laser ring on the pipe wall. Plain value type.
 struct RingPoint {
   Eigen::Vector3f positionMm = Eigen::Vector3f::Zero();  ///< In the rig (left IR camera) frame.
-  float clockDeg = 0.0f;     ///< Clock position about the fitted centre (FORMAT.md), [0, 360).
-  float radiusMm = 0.0f;     ///< Distance from the pipe axis, perpendicular to the axis.
-  float deviationMm = 0.0f;  ///< radiusMm - fitted circle radius ("deviation from round", the
-                             ///< map's heat map; +: cavity, -: protrusion).
+  float clockDeg = 0.0f;          ///< Clock position about the fitted centre (FORMAT.md), [0, 360).
+  float radiusMm = 0.0f;          ///< Distance from the pipe axis, perpendicular to the axis.
+  float deviationMm = 0.0f;       ///< radiusMm - fitted circle radius ("deviation from round", the
+                                  ///< map's heat map; +: cavity, -: protrusion).
   float localDeviationMm = 0.0f;  ///< radiusMm - fitted oval (circle + ovality) at this clock
                                   ///< angle: the wall's local defect depth, what defect
                                   ///< segmentation uses (ovality itself is not a defect).
-  float sigmaMm = 0.0f;      ///< Expected 1-sigma radial uncertainty of this point.
-  float quality = 0.0f;      ///< Stripe quality in [0, 1] (contrast and fit residual).
+  float sigmaMm = 0.0f;           ///< Expected 1-sigma radial uncertainty of this point.
+  float quality = 0.0f;           ///< Stripe quality in [0, 1] (contrast and fit residual).
   PointMethod method = PointMethod::Stereo;
-  bool valid = false;        ///< False: this ray found no usable point; other fields undefined.
-  bool hasColour = false;    ///< False: the point is outside or behind the colour camera.
+  bool valid = false;      ///< False: this ray found no usable point; other fields undefined.
+  bool hasColour = false;  ///< False: the point is outside or behind the colour camera.
   std::uint8_t red = 0;
   std::uint8_t green = 0;
   std::uint8_t blue = 0;
@@ -58,11 +58,11 @@ struct RingScan {
   double diameterMm = 0.0;     ///< Robust fitted diameter perpendicular to the axis.
   double minDiameterMm = 0.0;  ///< Through the fitted centre, defects excluded.
   double maxDiameterMm = 0.0;
-  double ovalityPct = 0.0;     ///< ASTM F1216: 100 (max - mean) / mean.
-  double coveragePct = 0.0;    ///< Share of the rays that gave a valid point.
-  double fitRmsMm = 0.0;       ///< RMS radial residual of the inliers.
-  double waterDepthMm = 0.0;   ///< Standing water at the invert (its flat surface seen by the
-                               ///< laser; those points are not the wall and are invalid), 0: none.
+  double ovalityPct = 0.0;    ///< ASTM F1216: 100 (max - mean) / mean.
+  double coveragePct = 0.0;   ///< Share of the rays that gave a valid point.
+  double fitRmsMm = 0.0;      ///< RMS radial residual of the inliers.
+  double waterDepthMm = 0.0;  ///< Standing water at the invert (its flat surface seen by the
+                              ///< laser; those points are not the wall and are invalid), 0: none.
   RobotPose pose;
 
   std::vector<RingPoint> points;  ///< One slot per ray; reserved once, never reallocated.

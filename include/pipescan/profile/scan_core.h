@@ -22,8 +22,8 @@ namespace pipescan::profile {
 
 /// Where the laser plane used for the ill-conditioned sectors comes from.
 enum class LaserPlaneSource {
-  Estimate,       ///< Always estimate online from stereo (no field calibration).
-  RigIfPresent,   ///< rig.yaml's laser_plane when present, else estimate.
+  Estimate,      ///< Always estimate online from stereo (no field calibration).
+  RigIfPresent,  ///< rig.yaml's laser_plane when present, else estimate.
 };
 
 /// Where the pipe axis comes from.
@@ -102,9 +102,9 @@ class ScanCore {
  private:
   struct RayDepth {
     Eigen::Vector3f direction = Eigen::Vector3f::Zero();  // unit left ray
-    float stereoRange = 0.0f;       // distance along the ray from stereo, mm
-    float stereoRangeSigma = 0.0f;  // its 1-sigma, mm
-    float pixelSigma = 0.0f;        // across-stripe pixel error
+    float stereoRange = 0.0f;                             // distance along the ray from stereo, mm
+    float stereoRangeSigma = 0.0f;                        // its 1-sigma, mm
+    float pixelSigma = 0.0f;                              // across-stripe pixel error
     bool hasRay = false;
     bool hasStereo = false;
   };

@@ -31,7 +31,8 @@ struct RingTrackerOptions {
 /// Preallocated at construction; track() does not allocate. Bound to one thread.
 class ImageRingTracker {
  public:
-  ImageRingTracker(int rayCount, int imageWidth, int imageHeight, const RingTrackerOptions& options);
+  ImageRingTracker(int rayCount, int imageWidth, int imageHeight,
+                   const RingTrackerOptions& options);
 
   /// Finds the stripe on every ray of `image` (CV_8UC1). Returns true when the frame has a ring
   /// (at least minValidFraction of the rays found the stripe).

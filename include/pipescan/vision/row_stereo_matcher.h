@@ -23,19 +23,19 @@ struct RectifiedRing {
 
 /// Tuning of the row matcher.
 struct StereoMatchOptions {
-  float maxSegmentLengthPx = 4.0f;  ///< Longer gaps between right points are not bridged.
-  float minRowSlope = 0.08f;        ///< |sin| of the stripe-to-row angle below which the row
-                                    ///< crossing is too ill-conditioned to use (top/bottom).
+  float maxSegmentLengthPx = 4.0f;    ///< Longer gaps between right points are not bridged.
+  float minRowSlope = 0.08f;          ///< |sin| of the stripe-to-row angle below which the row
+                                      ///< crossing is too ill-conditioned to use (top/bottom).
   float maxDisparityErrorPx = 25.0f;  ///< Candidates farther from the prediction are rejected.
 };
 
 /// The right image's crossing of one left point's epipolar row.
 struct StereoMatch {
-  float xRightPx = 0.0f;      ///< Rectified column of the crossing in the right image.
+  float xRightPx = 0.0f;          ///< Rectified column of the crossing in the right image.
   float sigmaDisparityPx = 0.0f;  ///< 1-sigma disparity error from both stripes' errors.
-  float rowSlope = 0.0f;      ///< |sin| of the right stripe's angle to the row.
-  bool found = false;         ///< A crossing on the same side of the ring exists.
-  bool wellConditioned = false;  ///< found and rowSlope >= minRowSlope.
+  float rowSlope = 0.0f;          ///< |sin| of the right stripe's angle to the row.
+  bool found = false;             ///< A crossing on the same side of the ring exists.
+  bool wellConditioned = false;   ///< found and rowSlope >= minRowSlope.
 };
 
 /// Stereo correspondence along rectified rows without remapping images: the right ring's

@@ -10,21 +10,21 @@ namespace pipescan::vision {
 
 /// Tuning of the laser-stripe search along rays. Immutable once a caster is built.
 struct StripeOptions {
-  double minRadiusPx = 40.0;         ///< Search range along each ray from the ring centre, px.
+  double minRadiusPx = 40.0;  ///< Search range along each ray from the ring centre, px.
   double maxRadiusPx = 700.0;
-  int trackHalfWindowPx = 6;         ///< Coarse search ± around the neighbouring ray's radius.
-  int predictHalfWindowPx = 30;      ///< Coarse search ± around the previous frame's radius.
-  int fineHalfWindowPx = 5;          ///< Sub-pixel centroid window ±, px (about 3 stripe sigma).
-  double minContrastDn = 18.0;       ///< Peak above the local background, 8-bit grey levels.
-  double maxWidthPx = 4.5;           ///< Wider (rms) profiles are blobs/reflections, rejected.
-  double maxSkewness = 0.6;          ///< More lopsided profiles are partly occluded, rejected.
-  double readNoiseDn = 2.0;          ///< Sensor read noise, for the per-point uncertainty.
-  double shotNoiseGainDn = 0.25;     ///< Variance per grey level (photon transfer gain).
+  int trackHalfWindowPx = 6;      ///< Coarse search ± around the neighbouring ray's radius.
+  int predictHalfWindowPx = 30;   ///< Coarse search ± around the previous frame's radius.
+  int fineHalfWindowPx = 5;       ///< Sub-pixel centroid window ±, px (about 3 stripe sigma).
+  double minContrastDn = 18.0;    ///< Peak above the local background, 8-bit grey levels.
+  double maxWidthPx = 4.5;        ///< Wider (rms) profiles are blobs/reflections, rejected.
+  double maxSkewness = 0.6;       ///< More lopsided profiles are partly occluded, rejected.
+  double readNoiseDn = 2.0;       ///< Sensor read noise, for the per-point uncertainty.
+  double shotNoiseGainDn = 0.25;  ///< Variance per grey level (photon transfer gain).
 };
 
 /// What one ray found: the stripe centre at `radiusPx` from the cast centre, or nothing.
 struct StripeHit {
-  float radiusPx = 0.0f;  ///< Sub-pixel stripe centre along the ray, px from the centre.
+  float radiusPx = 0.0f;    ///< Sub-pixel stripe centre along the ray, px from the centre.
   float contrastDn = 0.0f;  ///< Peak above the local background.
   float widthPx = 0.0f;     ///< RMS width of the background-subtracted profile.
   float skewness = 0.0f;    ///< Third standardised moment of the profile (0: symmetric).
@@ -45,7 +45,9 @@ class StripeRayCaster {
 
   int rayCount() const { return static_cast<int>(directions_.size()); }
   /// Unit direction of ray i in image coordinates.
-  const Eigen::Vector2f& direction(int ray) const { return directions_[static_cast<std::size_t>(ray)]; }
+  const Eigen::Vector2f& direction(int ray) const {
+    return directions_[static_cast<std::size_t>(ray)];
+  }
   const StripeOptions& options() const { return options_; }
 
   /// Searches every ray from `centrePx`. `predictedRadiusPx` (rayCount entries or empty) holds
