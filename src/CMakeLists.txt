@@ -1,7 +1,7 @@
-# The pure-algorithm library (STYLE.md "Layout"): common -> geometry -> vision -> profile -> map -> io -> report -> sim.
+# The pure-algorithm library (STYLE.md "Layout"): common -> geometry -> vision -> profile -> map -> io -> report -> sim -> calibration.
 # No threads, no I/O beyond files, no globals. Every executable, test and bench links it.
 # Each module lists its sources explicitly in its own sources.cmake.
-set(PIPESCAN_CORE_MODULES common geometry vision profile map io report sim)
+set(PIPESCAN_CORE_MODULES common geometry vision profile map io report sim calibration)
 set(PIPESCAN_CORE_SOURCES)
 foreach(module IN LISTS PIPESCAN_CORE_MODULES)
   include(${CMAKE_CURRENT_SOURCE_DIR}/${module}/sources.cmake)

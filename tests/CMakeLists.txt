@@ -10,7 +10,7 @@ target_include_directories(pipescan_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_D
 target_link_libraries(pipescan_test_support PUBLIC pipescan::core Catch2::Catch2)
 pipescan_set_warnings(pipescan_test_support)
 
-set(PIPESCAN_TEST_MODULES common geometry vision profile map io report sim app)
+set(PIPESCAN_TEST_MODULES common geometry vision profile map io report sim calibration app)
 foreach(module IN LISTS PIPESCAN_TEST_MODULES)
   set(PIPESCAN_MODULE_TESTS)
   include(${CMAKE_CURRENT_SOURCE_DIR}/${module}/tests.cmake)

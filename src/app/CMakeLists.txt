@@ -5,6 +5,7 @@ add_executable(pipescan
   sim_command.cpp
   process_command.cpp
   detect_command.cpp
+  calibrate_command.cpp
   progress_line.cpp
 )
 target_include_directories(pipescan PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

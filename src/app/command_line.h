@@ -43,5 +43,7 @@ int runSimCommand(const std::vector<std::string>& arguments);
 int runProcessCommand(const std::vector<std::string>& arguments);
 /// `pipescan detect`: find the laser ring in one image, for tuning on real images.
 int runDetectCommand(const std::vector<std::string>& arguments);
+/// `pipescan calibrate`: calibrate the rig's cameras from chessboard views into rig.yaml.
+int runCalibrateCommand(const std::vector<std::string>& arguments);
 
 }  // namespace pipescan::app
