@@ -1,56 +1,20 @@
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
-#include <vector>
-
-#include <Eigen/Core>
+#include <utility>
 
 #include "pipescan/common/frame_set.h"
 #include "pipescan/geometry/rig.h"
 #include "pipescan/geometry/stereo_rectification.h"
-#include "pipescan/profile/axis_estimator.h"
-#include "pipescan/profile/cross_section_fitter.h"
-#include "pipescan/profile/odometry.h"
+#include "pipescan/profile/fusion_stage.h"
 #include "pipescan/profile/ring_scan.h"
-#include "pipescan/vision/image_ring_tracker.h"
-#include "pipescan/vision/laser_plane_estimator.h"
-#include "pipescan/vision/rectification_map.h"
-#include "pipescan/vision/row_stereo_matcher.h"
+#include "pipescan/profile/scan_core_options.h"
+#include "pipescan/profile/stereo_frame.h"
+#include "pipescan/profile/stereo_stage.h"
 
 namespace pipescan::profile {
-
-/// Where the laser plane used for the ill-conditioned sectors comes from.
-enum class LaserPlaneSource {
-  Estimate,      ///< Always estimate online from stereo (no field calibration).
-  RigIfPresent,  ///< rig.yaml's laser_plane when present, else estimate.
-};
-
-/// Where the pipe axis comes from.
-enum class AxisSource {
-  RingMotion,   ///< From the ring centre's motion with odometry (AxisEstimator).
-  LaserNormal,  ///< Assume the laser plane is perpendicular to the pipe.
-};
-
-/// Options of the whole per-frame measurement, validated and fixed at start-up.
-struct ScanCoreOptions {
-  int rayCount = 3000;  ///< Rays (points) per revolution, 1000..12000.
-  /// Rays cast in the right image, whose stripe only serves as the polyline the left rows are
-  /// matched against: 0 means min(rayCount, 2000), spacing ~0.9 px on the ring, dense enough
-  /// that interpolating between its points costs no accuracy.
-  int rightRayCount = 0;
-  int planePointsPerFrame = 1500;  ///< Stereo points per frame fed to the plane estimate.
-  vision::RingTrackerOptions tracker;
-  vision::StereoMatchOptions stereo;
-  vision::PlaneEstimatorOptions plane;
-  CrossSectionOptions section;
-  AxisEstimatorOptions axis;
-  LaserPlaneSource planeSource = LaserPlaneSource::Estimate;
-  AxisSource axisSource = AxisSource::RingMotion;
-  double rigPlaneOffsetSigmaMm = 0.05;  ///< Trust in a calibrated plane from rig.yaml.
-  double maxStereoSigmaMm = 3.0;        ///< Stereo depths less precise than this are not used.
-  int rectificationGridPx = 2;
-};
 
 /// Per-frame diagnostic counters of the scan core (for status and tests).
 struct ScanCoreStats {
@@ -63,16 +27,42 @@ struct ScanCoreStats {
   bool planeUpdated = false;
 };
 
+/// How many frames back the laser plane that predicts the stereo disparity comes from: frame k's
+/// stereo stage uses the plane as fused after frame k - kPredictionPlaneLag (counting the frames
+/// the core has seen). 2 lets the stereo stage of frame k run while fusion works on frame k - 1
+/// (the daemon's threads) and still gives the same rings as the sequential ScanCore.
+inline constexpr int kPredictionPlaneLag = 2;
+
+/// Keeps the planes fused after the last kPredictionPlaneLag frames and hands out the one the
+/// next frame's stereo stage must use. Plain value type; the daemon's fusion thread writes it
+/// through its own synchronisation, ScanCore uses it directly.
+class PredictionPlaneHistory {
+ public:
+  /// `fixedPlane`: a calibrated plane that fusion uses throughout (rig.yaml's), if any.
+  explicit PredictionPlaneHistory(std::optional<geometry::Plane> fixedPlane = std::nullopt)
+      : fixedPlane_(std::move(fixedPlane)) {}
+
+  /// The plane fusion had after frame `framesSeen - kPredictionPlaneLag` (the fixed plane if
+  /// there is one), for the stereo stage of the frame numbered `framesSeen` (from 0).
+  std::optional<geometry::Plane> forFrame(std::int64_t framesSeen) const;
+  /// Records the plane fusion has after the frame numbered `framesSeen`.
+  void record(std::int64_t framesSeen, const std::optional<geometry::Plane>& plane);
+
+ private:
+  std::optional<geometry::Plane> fixedPlane_;
+  std::array<std::optional<geometry::Plane>, kPredictionPlaneLag> planes_{};
+};
+
+/// rig.yaml's laser plane when `options` use it (fusion never changes it), else nullopt.
+std::optional<geometry::Plane> fixedLaserPlane(const geometry::Rig& rig,
+                                               const ScanCoreOptions& options);
+
 /// The scan core: one stereo frame set -> one measured cross-section (RingScan). Runs the same
-/// code for `pipescan process` and the daemon. Stages: laser stripe along rays in both raw IR
-/// images (tracked), per-point rectification, row stereo matching against the right ring's
-/// polyline, triangulation, the laser plane (online estimate or rig.yaml) for the sectors where
-/// rows run along the ring, fusion along each left ray, then the robust cross-section
-/// perpendicular to the estimated pipe axis, the robot pose and odometry.
-/// The per-frame work can be split: beginFrame (extraction), triangulateRays over disjoint ray
-/// ranges (possibly on several threads), endFrame (plane, fusion, fit). process() does all three.
-/// Everything is allocated at construction; no heap allocation per frame.
-/// Bound to one thread, except triangulateRays on disjoint ranges between beginFrame and endFrame.
+/// code for `pipescan process` and the daemon: the StereoStage (stripe extraction, rectification,
+/// row stereo, triangulation) then the FusionStage (laser plane, fusion along each ray,
+/// cross-section perpendicular to the pipe axis, robot pose, odometry); the daemon runs the two
+/// on different threads with the same plane lag and gets the same rings.
+/// Everything is allocated at construction; no heap allocation per frame. Bound to one thread.
 class ScanCore {
  public:
   ScanCore(const geometry::Rig& rig, const ScanCoreOptions& options);
@@ -80,65 +70,25 @@ class ScanCore {
   /// Measures one frame set into `ring` (whose points are sized to rayCount once).
   void process(const FrameSet& frame, RingScan& ring);
 
-  /// Stage 1: odometry and stripe extraction in both images; returns false when the left image
-  /// has no ring (then endFrame reports an invalid ring).
-  bool beginFrame(const FrameSet& frame);
-  /// Stage 2: stereo depth for rays [begin, end).
-  void triangulateRays(int begin, int end);
-  /// Stage 3: plane update, fusion and the cross-section, into `ring`.
-  void endFrame(RingScan& ring);
-
   int rayCount() const { return options_.rayCount; }
   const geometry::Rig& rig() const { return rig_; }
-  const geometry::StereoRectification& rectification() const { return rectification_; }
+  const geometry::StereoRectification& rectification() const { return stereo_.rectification(); }
   const ScanCoreOptions& options() const { return options_; }
-  /// The laser plane currently used (rig or estimate), if any.
-  std::optional<geometry::Plane> laserPlane() const;
-  const vision::LaserPlaneEstimator& planeEstimator() const { return planeEstimator_; }
+  /// The laser plane currently used by fusion (rig or estimate), if any.
+  std::optional<geometry::Plane> laserPlane() const { return fusion_.laserPlane(); }
+  const vision::LaserPlaneEstimator& planeEstimator() const { return fusion_.planeEstimator(); }
   const ScanCoreStats& lastStats() const { return stats_; }
-  const vision::ImageRingTracker& leftTracker() const { return leftTracker_; }
-  const vision::ImageRingTracker& rightTracker() const { return rightTracker_; }
+  const StereoStage& stereoStage() const { return stereo_; }
 
  private:
-  struct RayDepth {
-    Eigen::Vector3f direction = Eigen::Vector3f::Zero();  // unit left ray
-    float stereoRange = 0.0f;                             // distance along the ray from stereo, mm
-    float stereoRangeSigma = 0.0f;                        // its 1-sigma, mm
-    float pixelSigma = 0.0f;                              // across-stripe pixel error
-    bool hasRay = false;
-    bool hasStereo = false;
-  };
-
   geometry::Rig rig_;
   ScanCoreOptions options_;
-  geometry::StereoRectification rectification_;
-  vision::RectificationMap leftMap_;
-  vision::RectificationMap rightMap_;
-  vision::ImageRingTracker leftTracker_;
-  vision::ImageRingTracker rightTracker_;
-  vision::RowStereoMatcher matcher_;
-  vision::LaserPlaneEstimator planeEstimator_;
-  CrossSectionFitter fitter_;
-  AxisEstimator axisEstimator_;
-  Odometry odometry_;
-
-  // Per-frame state between the stages.
-  std::int64_t frameIndex_ = 0;
-  std::int64_t timestampNs_ = 0;
-  double distanceMm_ = 0.0;
-  bool leftFound_ = false;
-  bool rightFound_ = false;
-  vision::RectifiedRing leftRect_;
-  vision::RectifiedRing rightRect_;
-  std::vector<RayDepth> rays_;
-  std::optional<geometry::Plane> framePlane_;  // plane known at beginFrame (prediction)
+  StereoStage stereo_;
+  FusionStage fusion_;
+  StereoFrame frame_;
+  PredictionPlaneHistory planes_;
+  std::int64_t framesSeen_ = 0;
   ScanCoreStats stats_;
 };
-
-/// The right image's ray count that `options` ask for (resolving 0).
-int rightRayCount(const ScanCoreOptions& options);
-
-/// Checks `options` and throws InputError naming the option and its valid range.
-void validateScanCoreOptions(const ScanCoreOptions& options);
 
 }  // namespace pipescan::profile
