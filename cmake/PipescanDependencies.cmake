@@ -8,3 +8,12 @@ find_package(PkgConfig REQUIRED)
 if(PIPESCAN_BUILD_TESTS)
   find_package(Catch2 2.13 REQUIRED)
 endif()
+
+# The daemon's runtime (src/ runtime modules): tether, wire format, config, service, hardware.
+find_package(Protobuf 3.21 REQUIRED)
+find_package(cppzmq REQUIRED)
+find_package(tomlplusplus 3 REQUIRED)
+pkg_check_modules(LIBZMQ REQUIRED IMPORTED_TARGET libzmq>=4.3)
+pkg_check_modules(LIBSYSTEMD REQUIRED IMPORTED_TARGET libsystemd>=252)
+pkg_check_modules(LIBGPIOD REQUIRED IMPORTED_TARGET libgpiod>=1.6)
+pkg_check_modules(LIBV4L2 REQUIRED IMPORTED_TARGET libv4l2)

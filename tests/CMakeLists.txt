@@ -10,14 +10,18 @@ target_include_directories(pipescan_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_D
 target_link_libraries(pipescan_test_support PUBLIC pipescan::core Catch2::Catch2)
 pipescan_set_warnings(pipescan_test_support)
 
-set(PIPESCAN_TEST_MODULES common geometry vision profile map io report sim calibration app)
-foreach(module IN LISTS PIPESCAN_TEST_MODULES)
+set(PIPESCAN_CORE_TEST_MODULES common geometry vision profile map io report sim calibration app)
+set(PIPESCAN_RUNTIME_TEST_MODULES wire record config service tether pipeline hardware daemon)
+foreach(module IN LISTS PIPESCAN_CORE_TEST_MODULES PIPESCAN_RUNTIME_TEST_MODULES)
   set(PIPESCAN_MODULE_TESTS)
   include(${CMAKE_CURRENT_SOURCE_DIR}/${module}/tests.cmake)
   if(PIPESCAN_MODULE_TESTS)
     add_executable(pipescan_tests_${module} ${PIPESCAN_MODULE_TESTS})
     target_link_libraries(pipescan_tests_${module} PRIVATE pipescan_catch_main
                           pipescan_test_support pipescan::core)
+    if(module IN_LIST PIPESCAN_RUNTIME_TEST_MODULES)
+      target_link_libraries(pipescan_tests_${module} PRIVATE pipescan::runtime)
+    endif()
     pipescan_set_warnings(pipescan_tests_${module})
     catch_discover_tests(pipescan_tests_${module} TEST_PREFIX "${module}: "
                          PROPERTIES ENVIRONMENT "PIPESCAN_BINARY_DIR=${PROJECT_BINARY_DIR}")

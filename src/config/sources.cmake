@@ -1,0 +1,3 @@
+# Sources of the config module.
+list(APPEND PIPESCAN_RUNTIME_SOURCES
+)

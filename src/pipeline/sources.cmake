@@ -1,0 +1,3 @@
+# Sources of the pipeline module.
+list(APPEND PIPESCAN_RUNTIME_SOURCES
+)

@@ -1,0 +1,3 @@
+# Sources of the record module.
+list(APPEND PIPESCAN_RUNTIME_SOURCES
+)

@@ -1,0 +1,3 @@
+# Sources of the service module.
+list(APPEND PIPESCAN_RUNTIME_SOURCES
+)

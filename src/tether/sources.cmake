@@ -1,0 +1,3 @@
+# Sources of the tether module.
+list(APPEND PIPESCAN_RUNTIME_SOURCES
+)

@@ -1,0 +1,3 @@
+# Tests of the daemon module.
+list(APPEND PIPESCAN_MODULE_TESTS
+)

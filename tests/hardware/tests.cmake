@@ -1,0 +1,3 @@
+# Tests of the hardware module.
+list(APPEND PIPESCAN_MODULE_TESTS
+)

@@ -1,0 +1,3 @@
+# Tests of the pipeline module.
+list(APPEND PIPESCAN_MODULE_TESTS
+)

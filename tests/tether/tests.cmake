@@ -1,0 +1,3 @@
+# Tests of the tether module.
+list(APPEND PIPESCAN_MODULE_TESTS
+)
