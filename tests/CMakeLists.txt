@@ -5,7 +5,7 @@ add_library(pipescan_catch_main OBJECT catch_main.cpp)
 target_link_libraries(pipescan_catch_main PUBLIC Catch2::Catch2)
 
 # Test-only helpers (ground-truth scoring, temporary directories) shared by the modules' tests.
-add_library(pipescan_test_support STATIC support/temp_dir.cpp)
+add_library(pipescan_test_support STATIC support/temp_dir.cpp support/notify_socket.cpp)
 target_include_directories(pipescan_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pipescan_test_support PUBLIC pipescan::core Catch2::Catch2)
 pipescan_set_warnings(pipescan_test_support)
