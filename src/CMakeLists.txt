@@ -44,3 +44,4 @@ target_link_libraries(pipescan_runtime PUBLIC pipescan::core pipescan_wire_proto
 pipescan_set_warnings(pipescan_runtime)
 
 add_subdirectory(app)
+add_subdirectory(daemon)

@@ -15,6 +15,14 @@ set(PIPESCAN_RUNTIME_TEST_MODULES wire record config service tether pipeline har
 foreach(module IN LISTS PIPESCAN_CORE_TEST_MODULES PIPESCAN_RUNTIME_TEST_MODULES)
   set(PIPESCAN_MODULE_TESTS)
   include(${CMAKE_CURRENT_SOURCE_DIR}/${module}/tests.cmake)
+  # ctest splits a discovered test name at ';', and the halves then match no Catch test and
+  # pass without running: refuse such names (e.g. "a; b") at configure time.
+  foreach(source IN LISTS PIPESCAN_MODULE_TESTS)
+    file(STRINGS ${source} badNames REGEX "TEST_CASE\\(\"[^\"]*;")
+    if(badNames)
+      message(FATAL_ERROR "${source}: a TEST_CASE name holds ';', which ctest cannot run: ${badNames}")
+    endif()
+  endforeach()
   if(PIPESCAN_MODULE_TESTS)
     add_executable(pipescan_tests_${module} ${PIPESCAN_MODULE_TESTS})
     target_link_libraries(pipescan_tests_${module} PRIVATE pipescan_catch_main
@@ -23,7 +31,7 @@ foreach(module IN LISTS PIPESCAN_CORE_TEST_MODULES PIPESCAN_RUNTIME_TEST_MODULES
       target_link_libraries(pipescan_tests_${module} PRIVATE pipescan::runtime)
     endif()
     pipescan_set_warnings(pipescan_tests_${module})
-    catch_discover_tests(pipescan_tests_${module} TEST_PREFIX "${module}: "
+    catch_discover_tests(pipescan_tests_${module} TEST_PREFIX "${module}:"
                          PROPERTIES ENVIRONMENT "PIPESCAN_BINARY_DIR=${PROJECT_BINARY_DIR}")
   endif()
 endforeach()

@@ -1,4 +1,4 @@
-# Thin executables over the core library. Each `pipescan` subcommand lives in its own file.
+# Thin executables over the core and runtime libraries. Each `pipescan` subcommand lives in its own file.
 add_executable(pipescan
   main.cpp
   command_line.cpp
@@ -7,7 +7,9 @@ add_executable(pipescan
   detect_command.cpp
   calibrate_command.cpp
   progress_line.cpp
+  ring_stream.cpp
+  station_command.cpp
 )
 target_include_directories(pipescan PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pipescan PRIVATE pipescan::core)
+target_link_libraries(pipescan PRIVATE pipescan::runtime)
 pipescan_set_warnings(pipescan)

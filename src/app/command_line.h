@@ -45,5 +45,7 @@ int runProcessCommand(const std::vector<std::string>& arguments);
 int runDetectCommand(const std::vector<std::string>& arguments);
 /// `pipescan calibrate`: calibrate the rig's cameras from chessboard views into rig.yaml.
 int runCalibrateCommand(const std::vector<std::string>& arguments);
+/// `pipescan station`: the surface station (station_command.cpp).
+int runStationCommand(const std::vector<std::string>& arguments);
 
 }  // namespace pipescan::app

@@ -20,6 +20,8 @@ constexpr Command kCommands[] = {
     {"process", "measure a RUN directory into an OUT directory (profiles, summary)",
      pipescan::app::runProcessCommand},
     {"detect", "find the laser ring in one image (for tuning)", pipescan::app::runDetectCommand},
+    {"station", "receive the daemon's ring scans over the tether into an OUT directory",
+     pipescan::app::runStationCommand},
     {"calibrate", "calibrate the rig's cameras from chessboard views into rig.yaml",
      pipescan::app::runCalibrateCommand},
 };

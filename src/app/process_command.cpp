@@ -2,6 +2,7 @@
 // every frame set of a recording and writes the OUT directory with the shared writer.
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -10,17 +11,24 @@
 #include "pipescan/io/run_reader.h"
 #include "pipescan/map/ring_colourizer.h"
 #include "pipescan/profile/scan_core.h"
+#include "pipescan/record/mcap_reader.h"
 #include "pipescan/report/scan_output.h"
+#include "pipescan/wire/wire_error.h"
 #include "progress_line.h"
+#include "ring_stream.h"
 
 namespace pipescan::app {
 
 namespace {
 
 constexpr const char* kUsage = R"(usage: pipescan process RUN --out OUT [options]
+       pipescan process RECORDING.mcap --out OUT [--overwrite]
 
 Measures every frame set of the recording RUN (see FORMAT.md) and writes OUT: profiles.csv,
 defects.csv, map.ply, summary.json, heatmap.png, texture.png, profile.png, report.html.
+Given an MCAP file pipescand recorded (docs/wire.md), builds OUT from its ring scans instead
+(the station's output, from the log; a file cut short by a power loss is read up to its last
+intact chunk, and the cut is reported).
 
 options:
   --out OUT        output directory (created; existing output files need --overwrite)
@@ -41,6 +49,39 @@ std::string formatDetail(const profile::RingScan& ring, double fps) {
     std::snprintf(text, sizeof text, "%.0f mm  (no ring)  %.0f fps", ring.distanceMm, fps);
   }
   return text;
+}
+
+// Builds OUT from the ring scans of an MCAP recording of pipescand.
+int processRecording(const std::filesystem::path& file, const std::string& out, bool overwrite) {
+  const auto started = std::chrono::steady_clock::now();
+  record::McapReader reader(file);
+  RingStream stream(out, overwrite);
+  ProgressLine progress("reading", 0);
+  record::McapMessage message;
+  std::uint64_t undecodable = 0;
+  while (reader.next(message)) {
+    try {
+      stream.add(message.topic,
+                 std::string_view(reinterpret_cast<const char*>(message.payload.data()),
+                                  message.payload.size()));
+    } catch (const wire::WireError& error) {
+      if (undecodable++ == 0)
+        std::fprintf(stderr, "warning: skipped a message: %s\n", error.what());
+    }
+    progress.update(stream.rings(), "rings");
+  }
+  progress.finish();
+  const record::McapReadReport& report = reader.report();
+  if (!report.complete) {
+    std::fprintf(stderr, "warning: %s\n", report.problem.c_str());
+  }
+  stream.finish(file.string(),
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
+  std::printf("read %lld rings (%lld valid) from %s%s\n", static_cast<long long>(stream.rings()),
+              static_cast<long long>(stream.validRings()), file.string().c_str(),
+              report.complete ? "" : " (cut short: see the warning)");
+  std::printf("%zu defects; results in %s\n", stream.output()->defects().size(), out.c_str());
+  return stream.rings() > 0 ? 0 : 3;
 }
 
 }  // namespace
@@ -68,6 +109,9 @@ int runProcessCommand(const std::vector<std::string>& arguments) {
   }
   const long long frameLimit = line.intValue("frames", -1, 1, 1LL << 40);
 
+  if (std::filesystem::path(line.positional()[0]).extension() == ".mcap") {
+    return processRecording(line.positional()[0], *out, line.has("overwrite"));
+  }
   io::RunReader reader(line.positional()[0]);
   const geometry::Rig& rig = reader.rig();
   profile::ScanCore core(rig, options);

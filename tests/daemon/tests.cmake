@@ -1,3 +1,5 @@
-# Tests of the daemon module.
+# End-to-end tests of pipescand and the station, run as separate processes.
 list(APPEND PIPESCAN_MODULE_TESTS
+  ${CMAKE_CURRENT_LIST_DIR}/child_process.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/test_daemon.cpp
 )

@@ -266,7 +266,7 @@ TEST_CASE("regions are merged across rows, split by sign, and closed all round",
   CHECK(wrapped.peakMm == Approx(3.0));
 }
 
-TEST_CASE("a snapshot is a finished copy; the map goes on unchanged", "[map][defects]") {
+TEST_CASE("a snapshot is a finished copy and the map goes on unchanged", "[map][defects]") {
   const SyntheticPipe pipe = paperDefects();
   RingSampling sampling;
   sampling.points = 720;
@@ -296,7 +296,7 @@ TEST_CASE("a snapshot is a finished copy; the map goes on unchanged", "[map][def
   }
 }
 
-TEST_CASE("an all-round band is a defect; a step in diameter is not", "[map][defects]") {
+TEST_CASE("an all-round band is a defect but a step in diameter is not", "[map][defects]") {
   // The scan core's circle fit follows a change all round the wall, so each ring's own
   // deviation does not show it; the rings' radius against its median along the pipe does.
   SyntheticPipe pipe;

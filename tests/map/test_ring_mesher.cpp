@@ -145,7 +145,7 @@ TEST_CASE("gaps stay open: missing points, invalid rings and long jumps are not 
   }
 }
 
-TEST_CASE("a stationary robot adds no coincident rings; stride thins the mesh", "[map][mesh]") {
+TEST_CASE("a stationary robot adds no coincident rings and stride thins the mesh", "[map][mesh]") {
   MeshOptions options;
   options.ringStepMm = 2.0;
   options.pointStride = 3;

@@ -146,7 +146,7 @@ TEST_CASE("the OUT directory holds every file, per FORMAT.md", "[report][out]") 
   CHECK(count(html, "complete run") == 1);
 }
 
-TEST_CASE("snapshots write every file from the rings so far; the run goes on", "[report][out]") {
+TEST_CASE("snapshots write every file from the rings so far and the run goes on", "[report][out]") {
   pipescan::testing::TempDir dir("pipescan-out");
   std::mt19937 random(18);
   ScanOutput output(dir.path(), ScanOutputOptions{});

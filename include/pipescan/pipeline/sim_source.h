@@ -1,0 +1,55 @@
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "pipescan/pipeline/frame_source.h"
+#include "pipescan/sim/scenario_params.h"
+#include "pipescan/sim/simulator.h"
+
+namespace pipescan::pipeline {
+
+/// How the simulated rig delivers frames.
+struct SimSourceOptions {
+  bool paced = true;        ///< At the scenario's fps like a camera (real-time), or as fast as
+                            ///< the pipeline takes them (not real-time: nothing is dropped).
+  std::int64_t frames = 0;  ///< Frames before the end; 0: the scenario's frameCount.
+  int prerender = 0;        ///< Render this many frames at start and cycle them; 0: live.
+};
+
+/// The built-in simulated rig as a frame source (the daemon's default, the demo and the bench).
+/// Frame k is the simulator's frame k with its own timestamp (k / fps from the start) and
+/// encoder count, so the daemon measures exactly what `pipescan process` measures on a RUN the
+/// simulator wrote. With prerender, frames beyond the rendered ones repeat them (index,
+/// timestamp and encoder count go on increasing, as if the pipe repeated): for benches that must
+/// outrun the renderer. Bound to the capture thread.
+class SimFrameSource final : public FrameSource {
+ public:
+  /// Throws InputError naming the parameter when `params` or `options` are unusable.
+  SimFrameSource(const sim::ScenarioParams& params, const SimSourceOptions& options);
+  ~SimFrameSource() override;
+
+  std::string description() const override;
+  const geometry::Rig& rig() const override;
+  SourceStatus next(FrameSet& frame, std::chrono::nanoseconds timeout) override;
+  SourceHealth health() const override;
+  bool realTime() const override { return options_.paced; }
+
+  const sim::Simulator& simulator() const { return *simulator_; }
+  std::int64_t frameCount() const { return frames_; }
+
+ private:
+  std::unique_ptr<sim::Simulator> simulator_;
+  SimSourceOptions options_;
+  std::int64_t frames_ = 0;
+  std::int64_t next_ = 0;
+  std::vector<FrameSet> prerendered_;
+  std::chrono::steady_clock::time_point start_{};
+  std::chrono::nanoseconds period_{0};
+  SourceHealth health_;
+};
+
+}  // namespace pipescan::pipeline

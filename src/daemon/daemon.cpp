@@ -1,0 +1,297 @@
+#include "daemon.h"
+
+#include <time.h>
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <random>
+#include <stdexcept>
+#include <thread>
+
+#include "pipescan/common/input_error.h"
+#include "pipescan/io/rig_file.h"
+#include "pipescan/pipeline/pipeline.h"
+#include "pipescan/pipeline/replay_source.h"
+#include "pipescan/pipeline/sim_source.h"
+#include "pipescan/pipeline/tether_sink.h"
+#include "pipescan/record/recorder.h"
+#include "pipescan/service/service_notifier.h"
+#include "pipescan/service/shutdown_signals.h"
+#include "pipescan/service/stage_supervisor.h"
+#include "pipescan/service/stall_injector.h"
+#include "pipescan/sim/scenario.h"
+#include "pipescan/tether/control_server.h"
+#include "pipescan/tether/publisher.h"
+#include "pipescan/wire/control.h"
+#include "pipescan/wire/wire_error.h"
+
+namespace pipescan::daemon {
+
+namespace {
+
+std::int64_t monotonicNs() {
+  timespec now{};
+  clock_gettime(CLOCK_MONOTONIC, &now);
+  return static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec;
+}
+
+void log(const std::string& line) {
+  std::fprintf(stderr, "pipescand: %s\n", line.c_str());
+  std::fflush(stderr);
+}
+
+std::unique_ptr<pipeline::FrameSource> makeSource(const config::DaemonConfig& config) {
+  switch (config.source) {
+    case config::SourceKind::Sim: {
+      sim::ScenarioParams params = sim::makeScenario(config.sim.scenario);
+      if (!config.sim.overrides.empty()) sim::applyScenarioFile(params, config.sim.overrides);
+      params.seed = config.sim.seed;
+      params.fps = config.sim.fps;
+      if (config.sim.frames > 0) params.frameCount = config.sim.frames;
+      return std::make_unique<pipeline::SimFrameSource>(
+          params, pipeline::SimSourceOptions{.paced = config.sim.paced,
+                                             .frames = params.frameCount,
+                                             .prerender = config.sim.prerender});
+    }
+    case config::SourceKind::Replay:
+      return std::make_unique<pipeline::ReplayFrameSource>(
+          config.replay.run, pipeline::ReplaySourceOptions{.realTime = config.replay.realtime,
+                                                           .loop = config.replay.loop});
+    case config::SourceKind::V4l2:
+      break;
+  }
+  throw InputError(config.file.string() +
+                   ": source.kind = \"v4l2\" is not available in this build of pipescand");
+}
+
+profile::ScanCoreOptions scanOptions(const config::DaemonConfig& config) {
+  profile::ScanCoreOptions options;
+  options.rayCount = config.scan.rays;
+  options.planeSource = config.scan.plane == "estimate" ? profile::LaserPlaneSource::Estimate
+                                                        : profile::LaserPlaneSource::RigIfPresent;
+  return options;
+}
+
+record::RecorderOptions recorderOptions(const config::DaemonConfig& config) {
+  record::RecorderOptions options;
+  options.enabled = config.recorder.enabled;
+  options.directory = config.recorder.directory;
+  options.rotateBytes = static_cast<std::uint64_t>(config.recorder.rotateMb * 1024.0 * 1024.0);
+  options.rotateAgeNs = static_cast<std::uint64_t>(config.recorder.rotateMinutes * 60e9);
+  options.minFreeBytes = static_cast<std::uint64_t>(config.recorder.minFreeMb * 1024.0 * 1024.0);
+  return options;
+}
+
+// The stall injector as the pipeline's per-item hook (PIPESCAN_FAULT_STALL, tests only).
+void stallHook(const char* stage, void* context) {
+  static_cast<service::StallInjector*>(context)->maybeStall(stage);
+}
+
+std::string controlReply(const std::string& bytes, pipeline::Pipeline& pipe,
+                         pipeline::TetherSink& sink, bool& measuring) {
+  wire::ControlReply reply;
+  try {
+    const wire::ControlRequest request = wire::decodeControlRequest(bytes);
+    if (const auto problem = wire::validateControlRequest(request)) {
+      reply.ok = false;
+      reply.message = *problem;
+    } else {
+      reply.ok = true;
+      switch (request.command) {
+        case wire::Command::Start:
+          pipe.setMeasuring(true);
+          measuring = true;
+          sink.setState("scanning");
+          reply.message = "scanning";
+          break;
+        case wire::Command::Stop:
+          pipe.setMeasuring(false);
+          measuring = false;
+          sink.setState("paused");
+          reply.message = "paused: send START to resume";
+          break;
+        case wire::Command::Mark:
+          reply.markDistanceMm = sink.queueMark(request.label);
+          reply.message = "marked '" + request.label + "'";
+          break;
+        case wire::Command::Status:
+        case wire::Command::Unspecified:
+          reply.message = "status";
+          break;
+      }
+      log("control: " + wire::commandName(request.command) + ": " + reply.message);
+    }
+  } catch (const wire::WireError& error) {
+    reply.ok = false;
+    reply.message = std::string("request refused: ") + error.what();
+  }
+  reply.status = sink.latestStatus();
+  return wire::encodeControlReply(reply);
+}
+
+std::string statusLine(const wire::DaemonStatus& status) {
+  char text[200];
+  double fps = 0.0;
+  for (const auto& stage : status.stages) {
+    if (stage.name == "fusion") fps = stage.fps;
+  }
+  std::uint64_t drops = status.publishDropped;
+  for (const auto& stage : status.stages) drops += stage.dropped;
+  std::snprintf(text, sizeof text, "%s: %.0f mm, %.1f fps, D %.2f mm, ovality %.2f %%, drops %llu",
+                status.state.c_str(), status.distanceMm, fps, status.diameterMm, status.ovalityPct,
+                static_cast<unsigned long long>(drops));
+  return text;
+}
+
+}  // namespace
+
+int runDaemon(const config::DaemonConfig& config) {
+  service::ShutdownSignals signals;  // before any thread starts
+  service::ServiceNotifier notifier;
+  const std::int64_t startNs = monotonicNs();
+  log("config " + config.file.string());
+  log(notifier.describe());
+
+  std::unique_ptr<pipeline::FrameSource> source = makeSource(config);
+  log("source: " + source->description());
+
+  std::unique_ptr<tether::Publisher> publisher;
+  if (!config.tether.endpoint.empty()) {
+    publisher = std::make_unique<tether::Publisher>(config.tether.endpoint,
+                                                    config.tether.sendHighWaterMark);
+    log("tether: publishing on " + publisher->boundEndpoint());
+  }
+  std::unique_ptr<record::Recorder> recorder;
+  if (config.recorder.enabled) {
+    recorder = std::make_unique<record::Recorder>(recorderOptions(config));
+    log("recorder: logging into " + config.recorder.directory);
+  }
+
+  std::random_device entropy;
+  pipeline::TetherSinkOptions sinkOptions;
+  sinkOptions.statusHz = config.tether.statusHz;
+  sinkOptions.sessionId = (static_cast<std::uint64_t>(entropy()) << 32) ^ entropy();
+  sinkOptions.startNs = startNs;
+  pipeline::TetherSink sink(publisher.get(), recorder.get(), sinkOptions);
+
+  service::StallInjector injector;
+  pipeline::PipelineOptions options;
+  options.scan = scanOptions(config);
+  options.pipeline = config.pipeline;
+  options.threads = config.threads;
+  options.startMeasuring = config.service.startScanning;
+  if (injector.armFromEnvironment(std::chrono::steady_clock::now())) {
+    injector.validateStage({"capture", "stereo", "fusion", "publish"});
+    log(std::string("fault injection armed: ") + service::StallInjector::kEnvironmentVariable);
+    options.itemHook = stallHook;
+    options.itemHookContext = &injector;
+  }
+  pipeline::Pipeline pipe(*source, sink, options);
+  sink.attach(&pipe);
+  bool measuring = config.service.startScanning;
+  sink.setState(measuring ? "scanning" : "paused");
+
+  std::unique_ptr<tether::ControlServer> control;
+  if (!config.tether.controlEndpoint.empty()) {
+    control = std::make_unique<tether::ControlServer>(
+        config.tether.controlEndpoint,
+        [&](const std::string& request) { return controlReply(request, pipe, sink, measuring); });
+    log("control: answering on " + control->boundEndpoint());
+  }
+
+  service::StageSupervisor supervisor(
+      {.stallTimeout = std::chrono::nanoseconds(
+           static_cast<std::int64_t>(config.service.stallTimeoutS * 1e9))});
+  std::vector<service::StageHeartbeat*> heartbeats;
+  for (const char* name : {"capture", "stereo", "fusion", "publish"}) {
+    heartbeats.push_back(&supervisor.registerStage(name));
+  }
+  std::vector<std::uint64_t> lastProcessed(heartbeats.size(), 0);
+
+  for (const auto& [name, placement] : pipe.threadTable()) {
+    log("thread " + name + ": " + placement);
+  }
+  for (const auto& warning : pipe.start()) log("warning: " + warning);
+  notifier.ready();
+  log("ready");
+
+  const auto petInterval = notifier.watchdogPetInterval();
+  auto nextPet = std::chrono::steady_clock::now();
+  auto nextStatusLine = std::chrono::steady_clock::now();
+  std::optional<int> signal;
+  bool wasHealthy = true;
+  while (!pipe.finished()) {
+    if (control) {
+      control->poll(50);
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    signal = signals.wait(std::chrono::nanoseconds(0));
+    if (signal) break;
+
+    // The watchdog: fed from the pipeline's counters, petted only while every stage moves.
+    const pipeline::PipelineSnapshot snapshot = pipe.snapshot();
+    for (std::size_t i = 0; i < heartbeats.size() && i < snapshot.stages.size(); ++i) {
+      const auto& stage = snapshot.stages[i];
+      if (stage.processed > lastProcessed[i]) {
+        heartbeats[i]->processed(stage.processed - lastProcessed[i]);
+        lastProcessed[i] = stage.processed;
+      }
+      heartbeats[i]->setWaiting(
+          stage.workWaiting ? static_cast<std::uint32_t>(std::max<std::size_t>(stage.queueDepth, 1))
+                            : 0);
+    }
+    const auto now = std::chrono::steady_clock::now();
+    const service::SupervisorVerdict verdict = supervisor.check(now);
+    if (verdict.healthy()) {
+      if (!wasHealthy) log("pipeline healthy again");
+      sink.setHealthProblem("");
+      if (petInterval && now >= nextPet) {
+        notifier.watchdog();
+        nextPet = now + *petInterval;
+      }
+    } else {
+      if (wasHealthy) log("watchdog withheld: " + verdict.describe());
+      sink.setHealthProblem(verdict.describe());
+      notifier.status("STALLED: " + verdict.describe());
+    }
+    wasHealthy = verdict.healthy();
+    if (now >= nextStatusLine && verdict.healthy()) {
+      notifier.status(statusLine(sink.latestStatus()));
+      nextStatusLine = now + std::chrono::seconds(1);
+    }
+  }
+
+  if (signal) {
+    log(std::string("received ") + (*signal == SIGTERM ? "SIGTERM" : "SIGINT") + ": stopping");
+  } else {
+    log("source ended: stopping");
+  }
+  notifier.stopping();
+  injector.release();
+  const auto stopStarted = std::chrono::steady_clock::now();
+  pipe.requestStop();
+  pipe.join();
+  const wire::DaemonStatus status = sink.latestStatus();
+  std::uint64_t drops = status.publishDropped;
+  for (const auto& stage : status.stages) drops += stage.dropped;
+  char summary[240];
+  std::snprintf(
+      summary, sizeof summary,
+      "stopped in %.2f s: %llu frames captured, %llu rings published, %llu dropped, "
+      "%.0f mm",
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - stopStarted).count(),
+      static_cast<unsigned long long>(status.framesCaptured),
+      static_cast<unsigned long long>(status.ringsPublished),
+      static_cast<unsigned long long>(drops), status.distanceMm);
+  log(summary);
+  if (recorder) {
+    const record::RecorderState state = recorder->state();
+    log("recorder: " + std::to_string(state.messagesWritten) + " messages, " +
+        std::to_string(state.filesWritten) + " files in " + config.recorder.directory);
+  }
+  return 0;
+}
+
+}  // namespace pipescan::daemon

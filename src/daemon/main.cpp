@@ -1,0 +1,67 @@
+// pipescand: the robot's measuring daemon (a systemd service; docs in config/README.md,
+// systemd/README.md and docs/wire.md).
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "daemon.h"
+#include "pipescan/common/input_error.h"
+#include "pipescan/config/daemon_config.h"
+
+namespace {
+
+constexpr const char* kUsage =
+    R"(usage: pipescand --config FILE [--set KEY=VALUE]... [--check-config]
+
+Runs the measuring pipeline (capture -> stereo -> fusion -> publish) on the source FILE names
+(the simulated rig, a recording or the cameras), streams ring scans over ZeroMQ and records them.
+
+  --config FILE    the TOML configuration (config/README.md documents every key)
+  --set KEY=VALUE  override one key for this run, e.g. --set tether.endpoint='"tcp://*:6000"'
+  --check-config   validate FILE (and the overrides) and exit: 0 valid, 2 invalid
+  --help           this text
+)";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string file;
+  std::vector<std::string> overrides;
+  bool checkOnly = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string argument = argv[i];
+    if (argument == "--help" || argument == "-h") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    } else if (argument == "--check-config") {
+      checkOnly = true;
+      if (i + 1 < argc && argv[i + 1][0] != '-') file = argv[++i];
+    } else if ((argument == "--config" || argument == "--set") && i + 1 < argc) {
+      (argument == "--config" ? file = argv[++i] : overrides.emplace_back(argv[++i]));
+    } else {
+      std::fprintf(stderr, "pipescand: unknown or incomplete argument '%s'\n\n%s", argv[i], kUsage);
+      return 2;
+    }
+  }
+  if (file.empty()) {
+    std::fprintf(stderr, "pipescand: --config FILE is required\n\n%s", kUsage);
+    return 2;
+  }
+  try {
+    const pipescan::config::DaemonConfig config =
+        pipescan::config::loadDaemonConfig(file, overrides);
+    if (checkOnly) {
+      std::printf("%s: valid\n", file.c_str());
+      return 0;
+    }
+    return pipescan::daemon::runDaemon(config);
+  } catch (const pipescan::InputError& error) {
+    std::fprintf(stderr, "pipescand: error: %s\n", error.what());
+    return 2;
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "pipescand: error: %s\n", error.what());
+    return 1;
+  }
+}

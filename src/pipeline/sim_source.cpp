@@ -1,0 +1,97 @@
+#include "pipescan/pipeline/sim_source.h"
+
+#include <thread>
+
+#include "pipescan/common/input_error.h"
+
+namespace pipescan::pipeline {
+
+namespace {
+
+void copyInto(const cv::Mat& from, cv::Mat& to) {
+  if (from.empty()) {
+    to.release();
+    return;
+  }
+  from.copyTo(to);  // Reuses `to`'s buffer once it has the size and type.
+}
+
+}  // namespace
+
+SimFrameSource::SimFrameSource(const sim::ScenarioParams& params, const SimSourceOptions& options)
+    : simulator_(std::make_unique<sim::Simulator>(params)), options_(options) {
+  if (options.frames < 0) throw InputError("sim source: frames must be >= 0");
+  if (options.prerender < 0 || options.prerender > 4096) {
+    throw InputError("sim source: prerender must be 0..4096, got " +
+                     std::to_string(options.prerender));
+  }
+  frames_ = options.frames > 0 ? options.frames : params.frameCount;
+  period_ = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / params.fps));
+  const auto count = std::min<std::int64_t>(options.prerender, frames_);
+  prerendered_.resize(static_cast<std::size_t>(count));
+  // Each set starts empty, so each gets buffers of its own.
+  for (std::int64_t k = 0; k < count; ++k) {
+    simulator_->render(k, prerendered_[static_cast<std::size_t>(k)]);
+  }
+  health_.state = "streaming";
+}
+
+SimFrameSource::~SimFrameSource() = default;
+
+std::string SimFrameSource::description() const {
+  std::string text = "sim " + simulator_->params().name;
+  if (!options_.paced) text += " (free-running)";
+  if (!prerendered_.empty()) text += " (" + std::to_string(prerendered_.size()) + " prerendered)";
+  return text;
+}
+
+const geometry::Rig& SimFrameSource::rig() const {
+  return simulator_->rig();
+}
+
+SourceStatus SimFrameSource::next(FrameSet& frame, std::chrono::nanoseconds timeout) {
+  if (next_ >= frames_) {
+    health_.state = "ended";
+    return SourceStatus::End;
+  }
+  if (options_.paced) {
+    const auto now = std::chrono::steady_clock::now();
+    if (next_ == 0) start_ = now;
+    const auto due = start_ + next_ * period_;
+    if (due > now) {
+      if (due - now > timeout) {
+        std::this_thread::sleep_for(timeout);
+        return SourceStatus::Timeout;
+      }
+      std::this_thread::sleep_until(due);
+    }
+  }
+  const std::int64_t k = next_++;
+  if (prerendered_.empty()) {
+    simulator_->render(k, frame);
+  } else {
+    const auto cycle = static_cast<std::int64_t>(prerendered_.size());
+    const FrameSet& source = prerendered_[static_cast<std::size_t>(k % cycle)];
+    copyInto(source.left, frame.left);
+    copyInto(source.right, frame.right);
+    copyInto(source.rgb, frame.rgb);
+    const std::int64_t laps = k / cycle;
+    const FrameSet& first = prerendered_.front();
+    const FrameSet& last = prerendered_.back();
+    frame.index = k;
+    frame.timestampNs =
+        source.timestampNs + laps * (last.timestampNs - first.timestampNs + period_.count());
+    frame.encoderCounts =
+        source.encoderCounts +
+        laps * (last.encoderCounts - first.encoderCounts +
+                (cycle > 1 ? (last.encoderCounts - first.encoderCounts) / (cycle - 1) : 0));
+  }
+  ++health_.framesDelivered;
+  return SourceStatus::Frame;
+}
+
+SourceHealth SimFrameSource::health() const {
+  return health_;
+}
+
+}  // namespace pipescan::pipeline

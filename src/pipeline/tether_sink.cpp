@@ -1,0 +1,255 @@
+#include "pipescan/pipeline/tether_sink.h"
+
+#include <time.h>
+
+#include <algorithm>
+#include <cmath>
+#include <span>
+
+#include "pipescan/wire/protocol.h"
+#include "pipescan/wire/schema.h"
+
+namespace pipescan::pipeline {
+
+namespace {
+
+std::int64_t monotonicNs() {
+  timespec now{};
+  clock_gettime(CLOCK_MONOTONIC, &now);
+  return static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec;
+}
+
+// MCAP log times are Unix-epoch nanoseconds (docs/wire.md).
+std::uint64_t unixNs() {
+  return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                        std::chrono::system_clock::now().time_since_epoch())
+                                        .count());
+}
+
+std::span<const std::uint8_t> bytes(std::string_view text) {
+  return {reinterpret_cast<const std::uint8_t*>(text.data()), text.size()};
+}
+
+}  // namespace
+
+void LatencyHistogram::add(std::int64_t nanoseconds) {
+  const double micros = std::max(1.0, static_cast<double>(nanoseconds) / 1000.0);
+  const int bucket = std::clamp(static_cast<int>(std::log2(micros) * 8.0), 0, kBuckets - 1);
+  ++buckets_[static_cast<std::size_t>(bucket)];
+  ++count_;
+  maxNs_ = std::max(maxNs_, nanoseconds);
+}
+
+std::int64_t LatencyHistogram::quantileNs(double q) const {
+  if (count_ == 0) return 0;
+  const auto target = static_cast<std::uint64_t>(std::ceil(q * static_cast<double>(count_)));
+  std::uint64_t seen = 0;
+  for (int bucket = 0; bucket < kBuckets; ++bucket) {
+    seen += buckets_[static_cast<std::size_t>(bucket)];
+    if (seen >= std::max<std::uint64_t>(target, 1)) {
+      const double upperMicros = std::exp2(static_cast<double>(bucket + 1) / 8.0);
+      return std::min(maxNs_, static_cast<std::int64_t>(upperMicros * 1000.0));
+    }
+  }
+  return maxNs_;
+}
+
+TetherSink::TetherSink(tether::Publisher* publisher, record::Recorder* recorder,
+                       const TetherSinkOptions& options)
+    : publisher_(publisher), recorder_(recorder), options_(options) {
+  if (recorder_) {
+    const std::string schema = wire::schemaFileDescriptorSet();
+    ringChannel_ = recorder_->registerChannel(wire::kRingTopic, wire::kRingSchemaName,
+                                              wire::kMcapSchemaEncoding, bytes(schema),
+                                              wire::kMcapMessageEncoding);
+    statusChannel_ = recorder_->registerChannel(wire::kStatusTopic, wire::kStatusSchemaName,
+                                                wire::kMcapSchemaEncoding, bytes(schema),
+                                                wire::kMcapMessageEncoding);
+    markChannel_ = recorder_->registerChannel(wire::kMarkTopic, wire::kMarkSchemaName,
+                                              wire::kMcapSchemaEncoding, bytes(schema),
+                                              wire::kMcapMessageEncoding);
+  }
+  lastStatusTime_ = std::chrono::steady_clock::now();
+}
+
+void TetherSink::publishRing(const profile::RingScan& ring, const RingTiming& timing) {
+  wire::RingMeta meta;
+  meta.sequence = ringsPublished_;
+  meta.publishTimeNs = monotonicNs();
+  meta.sessionId = options_.sessionId;
+  const std::string& payload = encoder_.encode(ring, meta);
+  if (publisher_) publisher_->publish(wire::kRingTopic, payload);
+  if (recorder_) {
+    recorder_->write(ringChannel_, unixNs(), static_cast<std::uint64_t>(meta.publishTimeNs),
+                     bytes(payload));
+  }
+  lastRingSequence_ = ringsPublished_++;
+  const std::lock_guard lock(mutex_);
+  latency_.add(meta.publishTimeNs - timing.captureNs);
+  distanceMm_ = ring.distanceMm;
+  if (ring.valid) {
+    diameterMm_ = ring.diameterMm;
+    ovalityPct_ = ring.ovalityPct;
+  }
+}
+
+void TetherSink::tick() {
+  if (publisher_) publisher_->pollSubscriptions();
+  sendMarks();
+  const auto now = std::chrono::steady_clock::now();
+  if (now >= nextStatus_) {
+    buildAndSendStatus();
+    nextStatus_ =
+        now + std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / options_.statusHz));
+  }
+}
+
+void TetherSink::finish() {
+  sendMarks();
+  // The session's last status says why it ends, so a station knows the map is complete.
+  if (pipeline_) setState(pipeline_->snapshot().sourceEnded ? "ended" : "stopping");
+  buildAndSendStatus();
+  if (recorder_) recorder_->close();
+  const std::lock_guard lock(mutex_);
+  finished_ = true;
+}
+
+double TetherSink::queueMark(const std::string& label) {
+  const std::lock_guard lock(mutex_);
+  wire::PositionMark mark;
+  mark.sequence = markCount_++;
+  mark.timeNs = monotonicNs();
+  mark.distanceMm = distanceMm_;
+  mark.label = label;
+  mark.sessionId = options_.sessionId;
+  marks_.push_back(mark);
+  return mark.distanceMm;
+}
+
+void TetherSink::sendMarks() {
+  std::deque<wire::PositionMark> marks;
+  {
+    const std::lock_guard lock(mutex_);
+    marks.swap(marks_);
+  }
+  for (const auto& mark : marks) {
+    const std::string payload = wire::encodeMark(mark);
+    if (publisher_) publisher_->publish(wire::kMarkTopic, payload);
+    if (recorder_) {
+      recorder_->write(markChannel_, unixNs(), static_cast<std::uint64_t>(mark.timeNs),
+                       bytes(payload));
+    }
+  }
+}
+
+void TetherSink::buildAndSendStatus() {
+  wire::DaemonStatus status;
+  status.sequence = statusSequence_++;
+  status.timeNs = monotonicNs();
+  status.uptimeS = static_cast<double>(status.timeNs - options_.startNs) * 1e-9;
+  status.sessionId = options_.sessionId;
+  status.ringsPublished = ringsPublished_;
+  status.lastRingSequence = lastRingSequence_;
+  if (publisher_) status.publishDropped = publisher_->dropped();
+  const auto now = std::chrono::steady_clock::now();
+  const double period =
+      std::max(1e-3, std::chrono::duration<double>(now - lastStatusTime_).count());
+  lastStatusTime_ = now;
+  std::vector<std::string> problems;
+  if (pipeline_) {
+    status.nominalDiameterMm = pipeline_->rig().nominalDiameterMm.value_or(0.0);
+    const PipelineSnapshot snapshot = pipeline_->snapshot();
+    status.source = snapshot.sourceDescription;
+    status.framesCaptured = snapshot.framesCaptured;
+    lastProcessed_.resize(snapshot.stages.size(), 0);
+    lastBusyNs_.resize(snapshot.stages.size(), 0);
+    for (std::size_t i = 0; i < snapshot.stages.size(); ++i) {
+      const StageSnapshot& stage = snapshot.stages[i];
+      wire::StageStatus out;
+      out.name = stage.name;
+      out.fps = static_cast<double>(stage.processed - lastProcessed_[i]) / period;
+      out.busyPct = 100.0 * static_cast<double>(stage.busyNs - lastBusyNs_[i]) * 1e-9 / period;
+      out.queueDepth = static_cast<std::uint32_t>(stage.queueDepth);
+      out.queueCapacity = static_cast<std::uint32_t>(stage.queueCapacity);
+      out.processed = stage.processed;
+      out.dropped = stage.dropped;
+      out.lastProgressAgeS = stage.lastProgressNs > 0
+                                 ? static_cast<double>(status.timeNs - stage.lastProgressNs) * 1e-9
+                                 : 0.0;
+      lastProcessed_[i] = stage.processed;
+      lastBusyNs_[i] = stage.busyNs;
+      status.stages.push_back(std::move(out));
+    }
+    if (snapshot.laserPlane) {
+      status.laserPlane.known = true;
+      status.laserPlane.normal = snapshot.laserPlane->normal;
+      status.laserPlane.offsetMm = -snapshot.laserPlane->offset;  // wire: n . x = offset
+      status.laserPlane.residualMm = snapshot.laserPlaneResidualMm;
+    }
+    if (snapshot.source.faulted) problems.push_back("source: " + snapshot.source.state);
+  }
+  if (recorder_) {
+    const record::RecorderState state = recorder_->state();
+    status.recorder.enabled = state.enabled;
+    status.recorder.logging = state.logging;
+    status.recorder.currentFile = state.currentFile.string();
+    status.recorder.bytesWritten = state.bytesWritten;
+    status.recorder.messagesWritten = state.messagesWritten;
+    status.recorder.filesWritten = static_cast<std::uint32_t>(state.filesWritten);
+    status.recorder.stoppedReason = state.stoppedReason;
+    status.recorder.freeBytes = state.freeBytes.value_or(0);
+    if (state.enabled && !state.logging) problems.push_back("recorder: " + state.stoppedReason);
+  }
+  {
+    const std::lock_guard lock(mutex_);
+    status.state = state_;
+    status.distanceMm = distanceMm_;
+    status.diameterMm = diameterMm_;
+    status.ovalityPct = ovalityPct_;
+    status.marks = markCount_;
+    if (!healthProblem_.empty()) problems.insert(problems.begin(), healthProblem_);
+  }
+  status.health = "ok";
+  if (!problems.empty()) {
+    status.health.clear();
+    for (const auto& problem : problems) {
+      if (!status.health.empty()) status.health += "; ";
+      status.health += problem;
+    }
+  }
+  const std::string payload = wire::encodeStatus(status);
+  if (publisher_) publisher_->publish(wire::kStatusTopic, payload);
+  if (recorder_) {
+    recorder_->write(statusChannel_, unixNs(), static_cast<std::uint64_t>(status.timeNs),
+                     bytes(payload));
+  }
+  const std::lock_guard lock(mutex_);
+  latest_ = std::move(status);
+}
+
+wire::DaemonStatus TetherSink::latestStatus() const {
+  const std::lock_guard lock(mutex_);
+  return latest_;
+}
+
+void TetherSink::setState(const std::string& state) {
+  const std::lock_guard lock(mutex_);
+  state_ = state;
+}
+
+void TetherSink::setHealthProblem(const std::string& problem) {
+  const std::lock_guard lock(mutex_);
+  healthProblem_ = problem;
+}
+
+LatencyHistogram TetherSink::latencies() const {
+  const std::lock_guard lock(mutex_);
+  return latency_;
+}
+
+bool TetherSink::finished() const {
+  const std::lock_guard lock(mutex_);
+  return finished_;
+}
+
+}  // namespace pipescan::pipeline

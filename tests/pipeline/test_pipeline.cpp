@@ -1,0 +1,178 @@
+#include <catch2/catch.hpp>
+
+#include <chrono>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "pipescan/pipeline/pipeline.h"
+#include "pipescan/pipeline/sim_source.h"
+#include "pipescan/profile/scan_core.h"
+#include "pipescan/sim/scenario.h"
+#include "pipescan/sim/simulator.h"
+
+namespace {
+
+using namespace pipescan;
+
+// Keeps a copy of every ring the pipeline publishes.
+class CollectingSink final : public pipeline::RingSink {
+ public:
+  void publishRing(const profile::RingScan& ring, const pipeline::RingTiming& timing) override {
+    rings.push_back(ring);
+    timings.push_back(timing);
+  }
+  void tick() override { ++ticks; }
+  void finish() override { finished = true; }
+
+  std::vector<profile::RingScan> rings;
+  std::vector<pipeline::RingTiming> timings;
+  int ticks = 0;
+  bool finished = false;
+};
+
+sim::ScenarioParams smallScenario(std::int64_t frames) {
+  sim::ScenarioParams params = sim::makeScenario("defects_300");
+  params.frameCount = frames;
+  return params;
+}
+
+void requireSameRing(const profile::RingScan& a, const profile::RingScan& b) {
+  REQUIRE(a.frameIndex == b.frameIndex);
+  REQUIRE(a.valid == b.valid);
+  REQUIRE(a.distanceMm == b.distanceMm);
+  REQUIRE(a.diameterMm == b.diameterMm);
+  REQUIRE(a.ovalityPct == b.ovalityPct);
+  REQUIRE(a.centerMm == b.centerMm);
+  REQUIRE(a.axis == b.axis);
+  REQUIRE(a.points.size() == b.points.size());
+  for (std::size_t i = 0; i < a.points.size(); ++i) {
+    const auto& p = a.points[i];
+    const auto& q = b.points[i];
+    REQUIRE(p.valid == q.valid);
+    if (!p.valid) continue;
+    REQUIRE(p.positionMm == q.positionMm);
+    REQUIRE(p.deviationMm == q.deviationMm);
+    REQUIRE(p.method == q.method);
+    REQUIRE(p.hasColour == q.hasColour);
+    REQUIRE(p.red == q.red);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("The pipeline's threads give exactly the rings of the sequential scan core") {
+  constexpr std::int64_t kFrames = 24;
+  const sim::ScenarioParams params = smallScenario(kFrames);
+  const int workers = GENERATE(0, 1);
+
+  pipeline::SimFrameSource source(params, {.paced = false, .frames = kFrames, .prerender = 0});
+  CollectingSink sink;
+  pipeline::PipelineOptions options;
+  options.scan.rayCount = 2000;
+  options.pipeline.stereoWorkers = workers;
+  options.pipeline.queueDepth = 2;
+  options.pipeline.framePool = 8;
+  {
+    pipeline::Pipeline pipe(source, sink, options);
+    pipe.start();
+    pipe.join();  // The source ends after kFrames; the pipeline drains and ends.
+    const auto snapshot = pipe.snapshot();
+    CHECK(snapshot.finished);
+    CHECK(snapshot.sourceEnded);
+    CHECK(snapshot.framesCaptured == kFrames);
+    for (const auto& stage : snapshot.stages) CHECK(stage.dropped == 0);
+  }
+  REQUIRE(sink.finished);
+  REQUIRE(sink.rings.size() == kFrames);
+
+  sim::Simulator simulator(params);
+  profile::ScanCore core(simulator.rig(), options.scan);
+  const map::RingColourizer colourizer(simulator.rig());
+  FrameSet frame;
+  profile::RingScan ring;
+  int valid = 0;
+  for (std::int64_t k = 0; k < kFrames; ++k) {
+    simulator.render(k, frame);
+    core.process(frame, ring);
+    colourizer.colour(ring, frame.rgb);
+    requireSameRing(sink.rings[static_cast<std::size_t>(k)], ring);
+    CHECK(sink.timings[static_cast<std::size_t>(k)].sequence == static_cast<std::uint64_t>(k));
+    valid += ring.valid ? 1 : 0;
+  }
+  CHECK(valid == kFrames);
+}
+
+namespace {
+
+// Makes the stage named in `context` slow (a stand-in for a core that cannot keep up).
+void slowStage(const char* stage, void* context) {
+  if (std::string_view(stage) == static_cast<const char*>(context)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(30));
+  }
+}
+
+}  // namespace
+
+TEST_CASE("A lagging stage makes capture drop by the policy, counted, never blocking it") {
+  const auto policy = GENERATE(config::DropPolicy::DropNewest, config::DropPolicy::DropOldest);
+  constexpr std::int64_t kFrames = 60;
+  sim::ScenarioParams params = smallScenario(kFrames);
+  params.fps = 200.0;  // 5 ms a frame against a 30 ms stage
+  pipeline::SimFrameSource source(params, {.paced = true, .frames = kFrames, .prerender = 8});
+  CollectingSink sink;
+  pipeline::PipelineOptions options;
+  options.scan.rayCount = 1000;
+  options.pipeline.queueDepth = 2;
+  options.pipeline.framePool = 8;
+  options.pipeline.drop = policy;
+  options.itemHook = slowStage;
+  options.itemHookContext = const_cast<char*>("fusion");
+  pipeline::Pipeline pipe(source, sink, options);
+  const auto started = std::chrono::steady_clock::now();
+  pipe.start();
+  pipe.join();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  const auto snapshot = pipe.snapshot();
+
+  // Capture kept the camera's pace: every frame was taken off the source.
+  CHECK(snapshot.framesCaptured == kFrames);
+  std::uint64_t dropped = 0;
+  for (const auto& stage : snapshot.stages) dropped += stage.dropped;
+  CHECK(dropped > 0);
+  // Every frame is either published or counted as dropped: nothing vanishes.
+  CHECK(sink.rings.size() + dropped == kFrames);
+  // Frame indices show the gaps and stay in capture order.
+  std::int64_t gaps = 0;
+  for (std::size_t i = 1; i < sink.rings.size(); ++i) {
+    REQUIRE(sink.rings[i].frameIndex > sink.rings[i - 1].frameIndex);
+    gaps += sink.rings[i].frameIndex - sink.rings[i - 1].frameIndex - 1;
+  }
+  gaps += sink.rings.front().frameIndex + (kFrames - 1 - sink.rings.back().frameIndex);
+  CHECK(static_cast<std::uint64_t>(gaps) == dropped);
+  if (policy == config::DropPolicy::DropOldest) {
+    // The freshest frames win: the last frame captured is measured.
+    CHECK(sink.rings.back().frameIndex == kFrames - 1);
+  }
+  CHECK(seconds < 10.0);
+}
+
+TEST_CASE("A stop request drains what was captured and ends every thread") {
+  sim::ScenarioParams params = smallScenario(100000);
+  pipeline::SimFrameSource source(params, {.paced = false, .frames = 0, .prerender = 4});
+  CollectingSink sink;
+  pipeline::PipelineOptions options;
+  options.scan.rayCount = 1000;
+  pipeline::Pipeline pipe(source, sink, options);
+  pipe.start();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  pipe.requestStop();
+  pipe.join();
+  const auto snapshot = pipe.snapshot();
+  CHECK(snapshot.finished);
+  CHECK_FALSE(snapshot.sourceEnded);
+  CHECK(sink.finished);
+  CHECK(sink.rings.size() == snapshot.framesCaptured);
+  CHECK(sink.rings.size() > 0);
+}
