@@ -14,6 +14,7 @@
 #include "pipescan/calibration/chessboard.h"
 #include "pipescan/calibration/image_set.h"
 #include "pipescan/calibration/rig_calibration.h"
+#include "pipescan/calibration/run_check.h"
 #include "pipescan/common/input_error.h"
 #include "pipescan/io/rig_file.h"
 #include "progress_line.h"
@@ -28,7 +29,8 @@ void printHelp() {
       "                          [--left SPEC] [--right SPEC] [--rgb SPEC] [--pair name|index]\n"
       "                          [--out RIG] [--base RIG] [--max-rms PX] [--report FILE] "
       "[--force]\n"
-      "                          [--encoder-counts-per-rev N] [--wheel-circumference-mm MM]\n\n"
+      "                          [--encoder-counts-per-rev N] [--wheel-circumference-mm MM]\n"
+      "       pipescan calibrate --check RUN [--rig RIG] [--frames N] [--report FILE]\n\n"
       "Calibrates the IR cameras, the IR pair (R, T), and the colour camera and its pose (R3, T3)\n"
       "from views of a printed chessboard, prints a report and writes rig.yaml (FORMAT.md).\n\n"
       "  --board COLSxROWS   the board's inner corners, e.g. 9x6 for 10 x 7 squares (COLS + ROWS\n"
@@ -49,7 +51,15 @@ void printHelp() {
       "  --force             write the rig even when the report refuses it\n"
       "  --encoder-counts-per-rev N, --wheel-circumference-mm MM\n"
       "                      the odometry, when there is no rig to keep it from (or to change "
-      "it)\n");
+      "it)\n\n"
+      "Field check (--check): whether a rig still describes the IR pair, from the laser ring of a\n"
+      "recording: row error after rectification, the laser plane and its residual, and the\n"
+      "rig's stored laser plane. Exit status 0: the rig holds; 1: it fails (recalibrate);\n"
+      "3: inconclusive (too few usable frames or points); 2: bad input.\n"
+      "  --check RUN         the recording (a RUN directory) to check on\n"
+      "  --rig RIG           the rig to check (default: RUN/rig.yaml)\n"
+      "  --frames N          check at most N frames spread over the run (default 60)\n"
+      "  --report FILE       also write the report to FILE\n");
 }
 
 // A camera's image spec: the option, else DIR/<name> when that folder exists.
@@ -62,16 +72,69 @@ std::optional<std::string> imageSpec(const CommandLine& line, const std::string&
   return std::nullopt;
 }
 
+void writeReport(const CommandLine& line, const std::string& report) {
+  if (const auto reportFile = line.value("report")) {
+    std::ofstream file(*reportFile);
+    file << report;
+    if (!file.flush()) throw std::runtime_error("cannot write the report to " + *reportFile);
+  }
+}
+
+// `pipescan calibrate --check RUN`: the field check of a rig on a recording.
+int runCheck(const CommandLine& line) {
+  for (const char* option : {"board", "square", "left", "right", "rgb", "pair", "out", "base",
+                             "max-rms", "encoder-counts-per-rev", "wheel-circumference-mm"}) {
+    if (line.value(option)) {
+      throw InputError(std::string("pipescan calibrate --check: --") + option +
+                       " belongs to a calibration, not to the check (see --help)");
+    }
+  }
+  if (!line.positional().empty() || line.has("force")) {
+    throw InputError(
+        "pipescan calibrate --check RUN takes no image folder and no --force (see --help)");
+  }
+  const std::filesystem::path run = *line.value("check");
+  if (!std::filesystem::is_directory(run)) {
+    throw InputError("pipescan calibrate --check: " + run.string() +
+                     " is not a RUN directory (a folder with rig.yaml and frames.csv)");
+  }
+  const std::filesystem::path rigPath = line.valueOr("rig", (run / "rig.yaml").string());
+  const geometry::Rig rig = io::loadRig(rigPath);
+  calibration::RunCheckOptions options;
+  options.maxFrames = static_cast<int>(line.intValue("frames", options.maxFrames, 1, 100000));
+
+  std::optional<ProgressLine> progress;  // made at the first frame, when the count is known
+  const calibration::RunCheckResult result =
+      calibration::checkRigOnRun(rig, run, options, [&](int done, int total) {
+        if (!progress) progress.emplace("calibrate --check: pairing the laser rings", total);
+        progress->update(done, "frames");
+      });
+  if (progress) progress->finish();
+  const std::string report = "rig: " + rigPath.string() + "\nrun: " + run.string() + "\n" +
+                             calibration::formatRunCheckReport(result);
+  std::fputs(report.c_str(), stdout);
+  writeReport(line, report);
+  return calibration::exitStatus(result.report.verdict);
+}
+
 }  // namespace
 
 int runCalibrateCommand(const std::vector<std::string>& arguments) {
-  const CommandLine line("calibrate", arguments,
-                         {"board", "square", "left", "right", "rgb", "pair", "out", "base",
-                          "max-rms", "report", "encoder-counts-per-rev", "wheel-circumference-mm"},
-                         {"help", "force"});
+  const CommandLine line(
+      "calibrate", arguments,
+      {"board", "square", "left", "right", "rgb", "pair", "out", "base", "max-rms", "report",
+       "encoder-counts-per-rev", "wheel-circumference-mm", "check", "rig", "frames"},
+      {"help", "force"});
   if (line.has("help")) {
     printHelp();
     return 0;
+  }
+  if (line.value("check")) return runCheck(line);
+  for (const char* option : {"rig", "frames"}) {
+    if (line.value(option)) {
+      throw InputError(std::string("pipescan calibrate: --") + option +
+                       " belongs to the field check --check RUN (see --help)");
+    }
   }
   if (line.positional().size() > 1) line.requirePositional(1, "at most one image folder DIR");
   const auto boardSize = line.value("board");
@@ -142,11 +205,7 @@ int runCalibrateCommand(const std::vector<std::string>& arguments) {
   const calibration::RigCalibration result = calibration::calibrateRig(detections, board, options);
   const std::string report = calibration::formatCalibrationReport(result);
   std::fputs(report.c_str(), stdout);
-  if (const auto reportFile = line.value("report")) {
-    std::ofstream file(*reportFile);
-    file << report;
-    if (!file.flush()) throw std::runtime_error("cannot write the report to " + *reportFile);
-  }
+  writeReport(line, report);
   if (!result.acceptable() && !line.has("force")) {
     std::fprintf(stderr,
                  "pipescan calibrate: %s not written: the calibration is refused (REFUSED above; "

@@ -10,8 +10,10 @@ list(APPEND PIPESCAN_CORE_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/chessboard.cpp
   ${CMAKE_CURRENT_LIST_DIR}/corner_coverage.cpp
   ${CMAKE_CURRENT_LIST_DIR}/image_set.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/laser_pairing.cpp
   ${CMAKE_CURRENT_LIST_DIR}/rig_calibration.cpp
   ${CMAKE_CURRENT_LIST_DIR}/rig_check.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/run_check.cpp
   ${CMAKE_CURRENT_LIST_DIR}/stereo_calibration.cpp
   ${CMAKE_CURRENT_LIST_DIR}/text_format.cpp
   ${CMAKE_CURRENT_LIST_DIR}/view_report.cpp
