@@ -8,3 +8,9 @@ foreach(bench IN LISTS PIPESCAN_BENCHES)
   target_link_libraries(${bench} PRIVATE pipescan::core Threads::Threads)
   pipescan_set_warnings(${bench})
 endforeach()
+
+# pipescan-bench: the whole daemon pipeline (threads, rings, tether to a live subscriber).
+add_executable(pipescan-bench pipeline_bench.cpp bench_support.cpp)
+target_include_directories(pipescan-bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pipescan-bench PRIVATE pipescan::runtime)
+pipescan_set_warnings(pipescan-bench)

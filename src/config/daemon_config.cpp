@@ -31,6 +31,7 @@ void readSim(TableReader table, SimSourceConfig& sim) {
   table.readNumber("fps", sim.fps, 1.0, 1000.0);
   table.readInteger("frames", sim.frames, 0, kInt64Max);
   table.readInteger("prerender", sim.prerender, 0, 4096);
+  table.readInteger("render_threads", sim.renderThreads, 1, 8);
   table.finish();
 }
 

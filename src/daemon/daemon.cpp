@@ -52,7 +52,8 @@ std::unique_ptr<pipeline::FrameSource> makeSource(const config::DaemonConfig& co
       return std::make_unique<pipeline::SimFrameSource>(
           params, pipeline::SimSourceOptions{.paced = config.sim.paced,
                                              .frames = params.frameCount,
-                                             .prerender = config.sim.prerender});
+                                             .prerender = config.sim.prerender,
+                                             .renderThreads = config.sim.renderThreads});
     }
     case config::SourceKind::Replay:
       return std::make_unique<pipeline::ReplayFrameSource>(

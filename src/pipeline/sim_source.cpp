@@ -1,5 +1,6 @@
 #include "pipescan/pipeline/sim_source.h"
 
+#include <string>
 #include <thread>
 
 #include "pipescan/common/input_error.h"
@@ -33,10 +34,56 @@ SimFrameSource::SimFrameSource(const sim::ScenarioParams& params, const SimSourc
   for (std::int64_t k = 0; k < count; ++k) {
     simulator_->render(k, prerendered_[static_cast<std::size_t>(k)]);
   }
+  if (options.renderThreads < 1 || options.renderThreads > 8) {
+    throw InputError("sim source: render_threads must be 1..8, got " +
+                     std::to_string(options.renderThreads));
+  }
+  if (prerendered_.empty() && options.renderThreads > 1) {
+    slots_.resize(static_cast<std::size_t>(options.renderThreads));
+    for (std::size_t w = 0; w < slots_.size(); ++w) {
+      slots_[w] = std::make_unique<RenderSlot>();
+      slots_[w]->simulator = std::make_unique<sim::Simulator>(params);
+    }
+    for (std::size_t w = 0; w < slots_.size(); ++w) {
+      RenderSlot& slot = *slots_[w];
+      slot.thread =
+          std::thread([this, &slot, w] { renderAhead(slot, static_cast<std::int64_t>(w)); });
+    }
+  }
   health_.state = "streaming";
 }
 
-SimFrameSource::~SimFrameSource() = default;
+SimFrameSource::~SimFrameSource() {
+  for (auto& slot : slots_) {
+    {
+      const std::lock_guard lock(slot->mutex);
+      stopping_ = true;
+    }
+    slot->changed.notify_all();
+  }
+  for (auto& slot : slots_) {
+    if (slot->thread.joinable()) slot->thread.join();
+  }
+}
+
+void SimFrameSource::renderAhead(RenderSlot& slot, std::int64_t first) {
+  const auto stride = static_cast<std::int64_t>(slots_.size());
+  for (std::int64_t k = first; k < frames_; k += stride) {
+    {
+      // Wait until the capture thread has taken the frame rendered before.
+      std::unique_lock lock(slot.mutex);
+      slot.changed.wait(lock, [&] { return !slot.ready || stopping_; });
+      if (stopping_) return;
+    }
+    slot.simulator->render(k, slot.frame);
+    {
+      const std::lock_guard lock(slot.mutex);
+      slot.frameIndex = k;
+      slot.ready = true;
+    }
+    slot.changed.notify_all();
+  }
+}
 
 std::string SimFrameSource::description() const {
   std::string text = "sim " + simulator_->params().name;
@@ -65,6 +112,26 @@ SourceStatus SimFrameSource::next(FrameSet& frame, std::chrono::nanoseconds time
       }
       std::this_thread::sleep_until(due);
     }
+  }
+  if (!slots_.empty()) {
+    RenderSlot& slot =
+        *slots_[static_cast<std::size_t>(next_ % static_cast<std::int64_t>(slots_.size()))];
+    std::unique_lock lock(slot.mutex);
+    if (!slot.changed.wait_for(lock, timeout, [&] { return slot.ready; })) {
+      return SourceStatus::Timeout;
+    }
+    copyInto(slot.frame.left, frame.left);
+    copyInto(slot.frame.right, frame.right);
+    copyInto(slot.frame.rgb, frame.rgb);
+    frame.index = slot.frame.index;
+    frame.timestampNs = slot.frame.timestampNs;
+    frame.encoderCounts = slot.frame.encoderCounts;
+    slot.ready = false;
+    lock.unlock();
+    slot.changed.notify_all();
+    ++next_;
+    ++health_.framesDelivered;
+    return SourceStatus::Frame;
   }
   const std::int64_t k = next_++;
   if (prerendered_.empty()) {

@@ -16,6 +16,7 @@ paced = false
 fps = 12.5
 frames = 900
 prerender = 64
+render_threads = 3
 
 [source.replay]
 run = "runs/old"

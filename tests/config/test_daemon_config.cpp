@@ -50,6 +50,7 @@ TEST_CASE("every key is read into its member", "[config]") {
   CHECK(c.sim.fps == 12.5);
   CHECK(c.sim.frames == 900);
   CHECK(c.sim.prerender == 64);
+  CHECK(c.sim.renderThreads == 3);
 
   CHECK(c.replay.run == "/base/runs/old");
   CHECK(c.replay.realtime);

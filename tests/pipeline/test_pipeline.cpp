@@ -5,6 +5,8 @@
 #include <thread>
 #include <vector>
 
+#include <opencv2/core.hpp>
+
 #include "pipescan/pipeline/pipeline.h"
 #include "pipescan/pipeline/sim_source.h"
 #include "pipescan/profile/scan_core.h"
@@ -175,4 +177,23 @@ TEST_CASE("A stop request drains what was captured and ends every thread") {
   CHECK(sink.finished);
   CHECK(sink.rings.size() == snapshot.framesCaptured);
   CHECK(sink.rings.size() > 0);
+}
+
+TEST_CASE("Rendering ahead on several threads delivers the simulator's frames in order") {
+  const sim::ScenarioParams params = smallScenario(5);
+  pipeline::SimFrameSource source(
+      params, {.paced = false, .frames = 5, .prerender = 0, .renderThreads = 2});
+  sim::Simulator simulator(params);
+  FrameSet expected;
+  FrameSet delivered;
+  for (std::int64_t k = 0; k < 5; ++k) {
+    REQUIRE(source.next(delivered, std::chrono::seconds(30)) == pipeline::SourceStatus::Frame);
+    simulator.render(k, expected);
+    CHECK(delivered.index == k);
+    CHECK(delivered.timestampNs == expected.timestampNs);
+    CHECK(delivered.encoderCounts == expected.encoderCounts);
+    CHECK(cv::norm(delivered.left, expected.left, cv::NORM_INF) == 0.0);
+    CHECK(cv::norm(delivered.rgb, expected.rgb, cv::NORM_INF) == 0.0);
+  }
+  CHECK(source.next(delivered, std::chrono::milliseconds(10)) == pipeline::SourceStatus::End);
 }

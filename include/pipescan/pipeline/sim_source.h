@@ -1,9 +1,13 @@
 #pragma once
 
+#include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "pipescan/pipeline/frame_source.h"
@@ -18,6 +22,8 @@ struct SimSourceOptions {
                             ///< the pipeline takes them (not real-time: nothing is dropped).
   std::int64_t frames = 0;  ///< Frames before the end; 0: the scenario's frameCount.
   int prerender = 0;        ///< Render this many frames at start and cycle them; 0: live.
+  int renderThreads = 1;    ///< Live rendering: threads rendering frames ahead, 1..8 (each with
+                            ///< its own simulator, ~150 MB); frames still come in order.
 };
 
 /// The built-in simulated rig as a frame source (the daemon's default, the demo and the bench).
@@ -25,7 +31,8 @@ struct SimSourceOptions {
 /// encoder count, so the daemon measures exactly what `pipescan process` measures on a RUN the
 /// simulator wrote. With prerender, frames beyond the rendered ones repeat them (index,
 /// timestamp and encoder count go on increasing, as if the pipe repeated): for benches that must
-/// outrun the renderer. Bound to the capture thread.
+/// outrun the renderer. With renderThreads > 1, frame k is rendered ahead by thread k mod N
+/// (the renderer, not the pipeline, limits a live simulated scan). Bound to the capture thread.
 class SimFrameSource final : public FrameSource {
  public:
   /// Throws InputError naming the parameter when `params` or `options` are unusable.
@@ -42,8 +49,22 @@ class SimFrameSource final : public FrameSource {
   std::int64_t frameCount() const { return frames_; }
 
  private:
+  // One render-ahead thread: renders frames w, w + N, w + 2N, ... into its slot.
+  struct RenderSlot {
+    std::unique_ptr<sim::Simulator> simulator;
+    FrameSet frame;
+    std::int64_t frameIndex = -1;  // what `frame` holds once ready
+    bool ready = false;
+    std::mutex mutex;
+    std::condition_variable changed;
+    std::thread thread;
+  };
+  void renderAhead(RenderSlot& slot, std::int64_t first);
+
   std::unique_ptr<sim::Simulator> simulator_;
   SimSourceOptions options_;
+  std::vector<std::unique_ptr<RenderSlot>> slots_;
+  std::atomic<bool> stopping_{false};
   std::int64_t frames_ = 0;
   std::int64_t next_ = 0;
   std::vector<FrameSet> prerendered_;
