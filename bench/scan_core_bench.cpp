@@ -3,7 +3,12 @@
 // frame, beside the reference paper's table and a paper-style OpenCV baseline run on the same
 // frames. Also counts heap allocations per frame in steady state (must be 0).
 //
-//   scan_core_bench [--scenario NAME] [--frames K] [--reps R] [--core C]
+//   scan_core_bench [--scenario NAME] [--frames K] [--reps R] [--core C] [--rays N]
+//                   [--baseline 0|1]
+// For instruction counts (load-independent), run one row under callgrind and divide the
+// instructions inside ScanCore::process by the frames processed (printed):
+//   valgrind --tool=callgrind --toggle-collect='pipescan::profile::ScanCore::process*'
+//            scan_core_bench --rays 3000 --baseline 0 --reps 3   (one command line)
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -26,12 +31,33 @@ struct Arguments {
   int frames = 12;
   int reps = 15;
   int core = 0;
+  int rays = 0;          // 0: every row of the table
+  bool baseline = true;  // also time the paper-style baseline
 };
+
+void printHelp() {
+  std::printf(
+      "scan_core_bench: frames/s of the scan core on simulator frames, one pinned core\n"
+      "  --scenario NAME   simulator scenario (default defects_300)\n"
+      "  --frames K        distinct frames rendered and cycled through (default 12)\n"
+      "  --reps R          timed passes over the frames, >= 3 (default 15)\n"
+      "  --core C          core to pin to (default 0; or run under taskset)\n"
+      "  --rays N          only the row with N points per frame (1000, 3000, 6000, 12000)\n"
+      "  --baseline 0|1    time the paper-style baseline too (default 1)\n");
+}
 
 Arguments parse(int argc, char** argv) {
   Arguments arguments;
-  for (int i = 1; i + 1 < argc; i += 2) {
+  for (int i = 1; i < argc; i += 2) {
     const std::string key = argv[i];
+    if (key == "--help" || key == "-h") {
+      printHelp();
+      std::exit(0);
+    }
+    if (i + 1 >= argc) {
+      std::fprintf(stderr, "option %s needs a value (see --help)\n", argv[i]);
+      std::exit(2);
+    }
     if (key == "--scenario")
       arguments.scenario = argv[i + 1];
     else if (key == "--frames")
@@ -40,9 +66,12 @@ Arguments parse(int argc, char** argv) {
       arguments.reps = std::max(3, std::atoi(argv[i + 1]));
     else if (key == "--core")
       arguments.core = std::atoi(argv[i + 1]);
+    else if (key == "--rays")
+      arguments.rays = std::atoi(argv[i + 1]);
+    else if (key == "--baseline")
+      arguments.baseline = std::atoi(argv[i + 1]) != 0;
     else {
-      std::fprintf(stderr, "unknown option %s (known: --scenario --frames --reps --core)\n",
-                   argv[i]);
+      std::fprintf(stderr, "unknown option %s (see --help)\n", argv[i]);
       std::exit(2);
     }
   }
@@ -90,11 +119,14 @@ int main(int argc, char** argv) {
     int paper;
   };
   const Row rows[] = {{1000, 1000, 60}, {3000, 600, 30}, {6000, 400, 10}, {12000, 0, 0}};
-  bench::PaperBaseline baseline(rig, 3000);
-  const bench::Spread baselineFps =
-      measureFps(frames, std::max(3, arguments.reps / 3),
-                 [&](const FrameSet& frame) { baseline.process(frame); });
+  bench::Spread baselineFps;
+  if (arguments.baseline) {
+    bench::PaperBaseline baseline(rig, 3000);
+    baselineFps = measureFps(frames, std::max(3, arguments.reps / 3),
+                             [&](const FrameSet& frame) { baseline.process(frame); });
+  }
   for (const Row& row : rows) {
+    if (arguments.rays > 0 && row.rays != arguments.rays) continue;
     profile::ScanCoreOptions options;
     options.rayCount = row.rays;
     profile::ScanCore core(rig, options);
@@ -115,11 +147,16 @@ int main(int argc, char** argv) {
     std::snprintf(ours, sizeof ours, "%.0f (%.0f-%.0f)", fps.median, fps.min, fps.max);
     std::snprintf(target, sizeof target, row.target ? ">= %d" : "-", row.target);
     std::snprintf(paper, sizeof paper, row.paper ? "%d" : "-", row.paper);
-    std::printf("%-8d %-24s %-10.3f %-10.2f %-12s %-14s %-10.1f\n", row.rays, ours,
-                1000.0 / fps.median, allocationsPerFrame, target, paper,
-                fps.median / baselineFps.median);
+    char ratio[16];
+    std::snprintf(ratio, sizeof ratio, arguments.baseline ? "%.1f" : "-",
+                  fps.median / baselineFps.median);
+    std::printf("%-8d %-24s %-10.3f %-10.2f %-12s %-14s %-10s\n", row.rays, ours,
+                1000.0 / fps.median, allocationsPerFrame, target, paper, ratio);
+    std::printf("  (%llu frames through ScanCore::process, warm-up included)\n",
+                static_cast<unsigned long long>(calls + frames.size()));
   }
   bench::printRule(96);
+  if (!arguments.baseline) return 0;
   std::printf(
       "paper-style baseline (remap both images, threshold, morphology, HoughCircles, ray\n"
       "casting, row search; integer pixels): %.1f fps median (%.1f-%.1f), 3000 rays\n",

@@ -20,7 +20,9 @@ ImageRingTracker::ImageRingTracker(int rayCount, int imageWidth, int imageHeight
       hits_(static_cast<std::size_t>(caster_.rayCount())),
       fitX_(hits_.size()),
       fitY_(hits_.size()),
-      fitUse_(hits_.size()),
+      packedX_(hits_.size()),
+      packedY_(hits_.size()),
+      fitUse_(hits_.size(), 1),
       fitWeights_(hits_.size()),
       fitScratch_(hits_.size()) {}
 
@@ -28,9 +30,11 @@ void ImageRingTracker::rejectDimHits() {
   // The laser's brightness varies smoothly around the ring (within a factor ~2); a stripe much
   // dimmer than the ring's typical one is partly hidden (behind a protrusion, at a hole's edge)
   // and its centroid is pulled off the centre line.
+  // The typical contrast from an even subsample of at most ~600 rays, like the circle fit's.
+  const std::size_t stride = (hits_.size() + kCircleFitPoints - 1) / kCircleFitPoints;
   std::size_t n = 0;
-  for (const StripeHit& hit : hits_) {
-    if (hit.valid) fitScratch_[n++] = hit.contrastDn;
+  for (std::size_t i = 0; i < hits_.size(); i += stride) {
+    if (hits_[i].valid) fitScratch_[n++] = hits_[i].contrastDn;
   }
   if (n == 0) return;
   const float threshold =
@@ -42,18 +46,25 @@ void ImageRingTracker::rejectDimHits() {
 
 bool ImageRingTracker::fitAndPredict() {
   const int rays = caster_.rayCount();
-  // The circle only places the next frame's rays: an even subsample of ~600 points fixes its
-  // centre to a few hundredths of a pixel at a fraction of the cost.
-  const int stride = std::max(1, rays / kCircleFitPoints);
+  // The circle only places the next frame's rays: an even subsample of at most 600 points (every
+  // ray's up to 600, every second up to 1200, ...) fixes its centre to a few hundredths of a
+  // pixel at a fraction of the cost.
+  // The subsample is packed so that the fit's loops run over it alone.
+  const int stride = (rays + kCircleFitPoints - 1) / kCircleFitPoints;
+  std::size_t packed = 0;
   for (int ray = 0; ray < rays; ++ray) {
     const auto i = static_cast<std::size_t>(ray);
-    fitUse_[i] = (hits_[i].valid && ray % stride == 0) ? 1 : 0;
     const Eigen::Vector2f point = hitPointPx(ray);
     fitX_[i] = point.x();
     fitY_[i] = point.y();
+    if (hits_[i].valid && ray % stride == 0) {
+      packedX_[packed] = point.x();
+      packedY_[packed] = point.y();
+      ++packed;
+    }
   }
   const Circle2 circle =
-      fitCircleRobust(fitX_.data(), fitY_.data(), fitUse_.data(), hits_.size(),
+      fitCircleRobust(packedX_.data(), packedY_.data(), fitUse_.data(), packed,
                       options_.minCircleScalePx, fitWeights_.data(), fitScratch_.data());
   if (!circle.valid) return false;
   circle_ = circle;

@@ -46,7 +46,11 @@ void RowStereoMatcher::indexRight(const RectifiedRing& right) {
   }
   std::copy(rowStart_.begin(), rowStart_.end() - 1, rowFill_.begin());
   forEachSegment([&](int row, std::int32_t segment) {
-    segments_[static_cast<std::size_t>(rowFill_[static_cast<std::size_t>(row)]++)] = segment;
+    const auto i = static_cast<std::size_t>(segment);
+    const float ay = right.pointPx[i].y();
+    const float by = right.pointPx[i + 1 == n ? 0 : i + 1].y();
+    segments_[static_cast<std::size_t>(rowFill_[static_cast<std::size_t>(row)]++)] = {
+        segment, std::min(ay, by), std::max(ay, by)};
   });
 }
 
@@ -64,7 +68,10 @@ StereoMatch RowStereoMatcher::match(const Eigen::Vector2f& leftPx, float leftSig
   const auto begin = static_cast<std::size_t>(rowStart_[static_cast<std::size_t>(row - minRow_)]);
   const auto end = static_cast<std::size_t>(rowStart_[static_cast<std::size_t>(row - minRow_) + 1]);
   for (std::size_t k = begin; k < end; ++k) {
-    const auto i = static_cast<std::size_t>(segments_[k]);
+    // Most segments in a row's bucket do not straddle the point's exact row: rejected from the
+    // bucket's own copy of their y range, without touching the points.
+    if (y < segments_[k].yLow || y > segments_[k].yHigh) continue;
+    const auto i = static_cast<std::size_t>(segments_[k].first);
     const std::size_t j = i + 1 == n ? 0 : i + 1;
     const Eigen::Vector2f& a = right.pointPx[i];
     const Eigen::Vector2f& b = right.pointPx[j];

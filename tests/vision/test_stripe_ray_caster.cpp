@@ -18,7 +18,7 @@ constexpr double kRadius = 180.37;
 
 TEST_CASE("stripe centres are unbiased to 0.02 px on an ideal stripe", "[vision][stripe]") {
   // Noise-free and quantised only: what remains is the method's own bias (window truncation,
-  // bilinear sampling, background line). Stripe sigma 1.6 px as the rig images it.
+  // sampling and interpolation, background line). Stripe sigma 1.6 px as the rig images it.
   const cv::Mat image = syntheticRingImage(660, 480, kCx, kCy, kRadius, 1.6, 170.0, 20.0);
   StripeRayCaster caster(2000, StripeOptions{});
   std::vector<StripeHit> hits;
@@ -120,4 +120,40 @@ TEST_CASE("a frame without laser leaves the tracker's state for the next frame",
   CHECK(tracker.acquired());
   CHECK(tracker.track(ring));
   CHECK(tracker.acquisitions() == acquisitions);
+}
+
+TEST_CASE("rays running off the image edge find nothing there and stay exact elsewhere",
+          "[vision][stripe]") {
+  // The ring leaves the image on the left and at the top: the sampler's bounds checks (both
+  // major-axis directions and both minor-axis ends) decide per ray.
+  const double cx = 150.25;
+  const double cy = 120.6;
+  const double radius = 180.37;
+  const cv::Mat image = syntheticRingImage(660, 480, cx, cy, radius, 1.6, 170.0, 20.0);
+  StripeRayCaster caster(2000, StripeOptions{});
+  std::vector<StripeHit> hits;
+  const int valid = caster.cast(image, {cx, cy}, {}, hits);
+  int inside = 0;
+  double worst = 0.0;
+  for (int ray = 0; ray < caster.rayCount(); ++ray) {
+    const Eigen::Vector2f d = caster.direction(ray);
+    const double x = cx + radius * static_cast<double>(d.x());
+    const double y = cy + radius * static_cast<double>(d.y());
+    const bool wellInside = x > 10.0 && y > 10.0 && x < 650.0 && y < 470.0;
+    const StripeHit& hit = hits[static_cast<std::size_t>(ray)];
+    if (wellInside) {
+      ++inside;
+      REQUIRE(hit.valid);
+      worst = std::max(worst, std::abs(static_cast<double>(hit.radiusPx) - radius));
+    } else if (hit.valid) {
+      // A hit on a ray whose stripe lies outside would be something else than the stripe.
+      const double hx = cx + static_cast<double>(hit.radiusPx * d.x());
+      const double hy = cy + static_cast<double>(hit.radiusPx * d.y());
+      CHECK((hx >= 0.0 && hy >= 0.0 && hx <= 659.0 && hy <= 479.0));
+      CHECK(std::abs(static_cast<double>(hit.radiusPx) - radius) < 0.1);
+    }
+  }
+  CHECK(inside > 500);
+  CHECK(valid >= inside);
+  CHECK(worst < 0.05);
 }

@@ -74,7 +74,9 @@ class ImageRingTracker {
   std::vector<StripeHit> hits_;
   std::vector<float> fitX_;
   std::vector<float> fitY_;
-  std::vector<unsigned char> fitUse_;
+  std::vector<float> packedX_;  // the circle fit's subsample, packed
+  std::vector<float> packedY_;
+  std::vector<unsigned char> fitUse_;  // all ones: every packed point is used
   std::vector<float> fitWeights_;
   std::vector<float> fitScratch_;
 };

@@ -66,7 +66,12 @@ class RowStereoMatcher {
   const RectifiedRing* right_ = nullptr;
   std::vector<std::int32_t> rowStart_;  // CSR offsets, (rows + 1)
   std::vector<std::int32_t> rowFill_;
-  std::vector<std::int32_t> segments_;  // first point index of each segment, grouped by row
+  struct RowSegment {
+    std::int32_t first;  // index of the segment's first point (the second follows, cyclically)
+    float yLow;          // the segment's rectified row range, px
+    float yHigh;
+  };
+  std::vector<RowSegment> segments_;  // grouped by row (CSR)
 };
 
 }  // namespace pipescan::vision

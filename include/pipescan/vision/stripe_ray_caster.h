@@ -35,7 +35,8 @@ struct StripeHit {
 /// Casts a fixed number of rays from a centre in an 8-bit grey image and finds, on each, the
 /// laser stripe's centre to sub-pixel accuracy: a coarse integer-step search for the brightest
 /// smoothed sample (around the previous ray's or the previous frame's radius when known), then an
-/// iterated, re-centred centroid over a linear-background-subtracted bilinear profile, which is
+/// iterated, re-centred centroid over a linear-background-subtracted profile (sampled at whole
+/// pixels of the ray's major image axis, interpolated along the other, smoothed [1 2 1]), which is
 /// unbiased for symmetric stripe profiles (also saturated ones). Ray i points at image clock angle
 /// 360 i / rayCount: ray 0 straight up (-y), increasing clockwise.
 /// Preallocates everything at construction; cast() does not allocate. Bound to one thread.
@@ -61,11 +62,25 @@ class StripeRayCaster {
                     double hiPx) const;
 
  private:
-  StripeHit refine(const cv::Mat& image, const Eigen::Vector2d& centrePx,
-                   const Eigen::Vector2f& direction, double coarseRadiusPx) const;
+  /// How ray samples walk the pixel grid: whole pixels along the major axis (the image axis the
+  /// ray runs closer to), interpolated along the minor one.
+  struct RayAxis {
+    bool xMajor = true;        ///< The major axis is x (else y).
+    bool majorForward = true;  ///< The ray runs towards increasing major coordinate.
+    float majorPerT = 1.0f;    ///< |major component| of the unit direction, in [1/sqrt 2, 1].
+    float tPerMajor = 1.0f;    ///< 1 / majorPerT.
+    float minorPerU = 0.0f;    ///< Minor px per major px along the ray (signed).
+    std::int32_t minorStepFixed = 0;  ///< minorPerU in 16.16 fixed point.
+  };
+  static constexpr int kMaxHalfWindowPx = 16;
+  static constexpr int kMaxSamples = 2 * kMaxHalfWindowPx + 6;
+
+  StripeHit refine(const cv::Mat& image, const Eigen::Vector2d& centrePx, int ray,
+                   double coarseRadiusPx) const;
 
   StripeOptions options_;
   std::vector<Eigen::Vector2f> directions_;
+  std::vector<RayAxis> axes_;
 };
 
 }  // namespace pipescan::vision
