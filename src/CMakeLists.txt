@@ -45,3 +45,4 @@ pipescan_set_warnings(pipescan_runtime)
 
 add_subdirectory(app)
 add_subdirectory(daemon)
+add_subdirectory(button)

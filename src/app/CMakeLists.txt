@@ -5,6 +5,7 @@ add_executable(pipescan
   sim_command.cpp
   process_command.cpp
   detect_command.cpp
+  devices_command.cpp
   calibrate_command.cpp
   progress_line.cpp
   ring_stream.cpp

@@ -45,6 +45,8 @@ int runProcessCommand(const std::vector<std::string>& arguments);
 int runDetectCommand(const std::vector<std::string>& arguments);
 /// `pipescan calibrate`: calibrate the rig's cameras from chessboard views into rig.yaml.
 int runCalibrateCommand(const std::vector<std::string>& arguments);
+/// `pipescan devices`: the cameras and GPIO chips, for writing the config (devices_command.cpp).
+int runDevicesCommand(const std::vector<std::string>& arguments);
 /// `pipescan station`: the surface station (station_command.cpp).
 int runStationCommand(const std::vector<std::string>& arguments);
 

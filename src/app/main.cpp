@@ -22,6 +22,8 @@ constexpr Command kCommands[] = {
     {"detect", "find the laser ring in one image (for tuning)", pipescan::app::runDetectCommand},
     {"station", "receive the daemon's ring scans over the tether into an OUT directory",
      pipescan::app::runStationCommand},
+    {"devices", "list the cameras and GPIO chips (formats, controls, lines)",
+     pipescan::app::runDevicesCommand},
     {"calibrate", "calibrate the rig's cameras from chessboard views into rig.yaml",
      pipescan::app::runCalibrateCommand},
 };

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "pipescan/common/input_error.h"
+#include "pipescan/hardware/hardware_frame_source.h"
 #include "pipescan/io/rig_file.h"
 #include "pipescan/pipeline/pipeline.h"
 #include "pipescan/pipeline/replay_source.h"
@@ -60,10 +61,9 @@ std::unique_ptr<pipeline::FrameSource> makeSource(const config::DaemonConfig& co
           config.replay.run, pipeline::ReplaySourceOptions{.realTime = config.replay.realtime,
                                                            .loop = config.replay.loop});
     case config::SourceKind::V4l2:
-      break;
+      return hardware::makeHardwareFrameSource(config, io::loadRig(config.scan.rigFile));
   }
-  throw InputError(config.file.string() +
-                   ": source.kind = \"v4l2\" is not available in this build of pipescand");
+  throw InputError(config.file.string() + ": unknown source.kind");
 }
 
 profile::ScanCoreOptions scanOptions(const config::DaemonConfig& config) {

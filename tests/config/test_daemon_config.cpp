@@ -58,6 +58,7 @@ TEST_CASE("every key is read into its member", "[config]") {
 
   CHECK(c.cameras.layout == CamerasConfig::Layout::SideBySide);
   CHECK(c.cameras.pairToleranceMs == 0.5);
+  CHECK(c.cameras.y16ShiftBits == 2);
   const CameraConfig& left = c.cameras.left;
   CHECK(left.device == "/dev/video10");
   CHECK(left.format == "Y16");

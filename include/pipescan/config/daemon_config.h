@@ -69,6 +69,7 @@ struct CamerasConfig {
   CameraConfig stereo;           ///< The side-by-side device (width = both images).
   CameraConfig colour;           ///< colour.device empty: no colour camera.
   double pairToleranceMs = 2.0;  ///< pair_tolerance_ms: frames of one set, 0.01..100.
+  int y16ShiftBits = 8;  ///< y16_shift: right shift of Y16 pixels to 8 bit, 0..8 (2: 10-bit).
 
   bool operator==(const CamerasConfig&) const = default;
 };

@@ -1,0 +1,70 @@
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "pipescan/config/daemon_config.h"
+#include "pipescan/hardware/button_debouncer.h"
+#include "pipescan/hardware/clock.h"
+#include "pipescan/hardware/gpio_chip.h"
+#include "pipescan/hardware/retry_backoff.h"
+#include "pipescan/hardware/unit_control.h"
+
+namespace pipescan::hardware {
+
+/// Counters of the button service.
+struct ButtonCounters {
+  std::uint64_t shortPresses = 0, longPresses = 0;
+  std::uint64_t starts = 0, stops = 0;  ///< StartUnit / StopUnit calls that succeeded.
+  std::uint64_t errors = 0;             ///< Bus calls that failed.
+  std::uint64_t gpioFaults = 0;
+};
+
+/// pipescan-button's logic: watches the button's line (both-edge events, active-low as
+/// configured), debounces it (ButtonDebouncer) and drives the scanning unit through UnitControl:
+///   short press: toggles - StopUnit when the unit is active, activating or reloading, else
+///                StartUnit (so a failed or stopped daemon starts again);
+///   long press:  StopUnit, always: a safe "stop whatever it is doing" that cannot start a scan.
+/// Mode "replace" for both. A lost GPIO chip is retried with back-off. `log` receives one line
+/// per action or error (the executable writes them to the journal). Bound to one thread.
+class ButtonService {
+ public:
+  ButtonService(GpioChipOpener& opener, UnitControl& units, config::ButtonConfig config,
+                Clock& clock, std::function<void(const std::string&)> log);
+
+  /// Opens the chip and requests the line; false with `error` saying why.
+  bool open(std::string& error);
+  /// One round: waits for edges at most `maxWait` (less when the debouncer has a deadline),
+  /// feeds them, and acts on the debounced events. Returns false on a GPIO fault (then the
+  /// next call retries after the back-off).
+  bool step(std::chrono::nanoseconds maxWait);
+  /// Steps until `stop` is set (checked at least every 200 ms).
+  void run(const std::atomic<bool>& stop);
+
+  const ButtonCounters& counters() const { return counters_; }
+  bool pressed() const { return debouncer_.pressed(); }
+
+ private:
+  void act(const ButtonEvent& event);
+  void fault(const std::string& why);
+
+  GpioChipOpener& opener_;
+  UnitControl& units_;
+  config::ButtonConfig config_;
+  Clock& clock_;
+  std::function<void(const std::string&)> log_;
+  std::unique_ptr<GpioChip> chip_;
+  std::unique_ptr<GpioLines> line_;
+  ButtonDebouncer debouncer_;
+  RetryBackoff backoff_;
+  std::vector<GpioEdgeEvent> events_;
+  std::vector<int> levels_;
+  ButtonCounters counters_;
+};
+
+}  // namespace pipescan::hardware

@@ -1,0 +1,111 @@
+#pragma once
+
+#include <array>
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <poll.h>
+
+#include <opencv2/core/mat.hpp>
+
+#include "pipescan/config/daemon_config.h"
+#include "pipescan/hardware/clock.h"
+#include "pipescan/hardware/encoder_source.h"
+#include "pipescan/hardware/frame_converter.h"
+#include "pipescan/hardware/frame_set_assembler.h"
+#include "pipescan/hardware/retry_backoff.h"
+#include "pipescan/hardware/v4l2_camera.h"
+#include "pipescan/pipeline/frame_source.h"
+
+namespace pipescan::hardware {
+
+/// Options of the camera source, fixed at construction.
+struct V4l2FrameSourceOptions {
+  config::CamerasConfig cameras;
+  int y16ShiftBits = 8;    ///< Y16 -> 8 bit shift (FrameConverter).
+  int slotsPerStream = 4;  ///< Staging images per stream (FrameSetAssembler), 2..8.
+  std::int64_t retryInitialNs = 1'000'000'000;   ///< Back-off after a fault: 1, 2, 4 ... s
+  std::int64_t retryMaximumNs = 30'000'000'000;  ///< ... capped here.
+};
+
+/// The robot's frame source: the IR pair (two devices, or one side-by-side device) and the
+/// optional colour camera over V4L2, paired into frame sets by timestamp (FrameSetAssembler),
+/// with the encoder count interpolated at each set's timestamp (EncoderSource).
+/// Pixels: each dequeued buffer is converted (GREY copy, Y16 shift, YUYV/MJPG decode) once into
+/// a staging image and requeued at once; a completed set's staging images are swapped into the
+/// caller's FrameSet (cv::Mat swap: no second copy, and the caller's buffers become staging
+/// buffers, so steady state allocates nothing). Measured choice (this 2-core x86 box, one core,
+/// median of 200, docs/hardware.md): the copy out of the driver's buffer costs 0.017 ms for a
+/// 1280x720 GREY frame (cache-warm; ~0.1-0.2 ms at DRAM speed for a cold DMA buffer), 0.05 ms
+/// for a 2560x720 side-by-side split, 0.21 ms for Y16 >> 8, 0.30 ms for 960x540 YUYV -> BGR,
+/// 2.5 ms for a 960x540 MJPG decode - all but GREY need a pass over the pixels anyway. Lending
+/// the driver's buffers to the pipeline's pool instead would keep them out of the driver's
+/// queue for as long as the stages hold a set (up to the pool size, 8), so a lagging stage would
+/// starve the camera of buffers and make the driver drop frames.
+/// Faults (device missing, busy, permission denied, unsupported format, unplugged mid-run,
+/// any streaming error): next() returns Fault and health() says why in words; every camera is
+/// closed, and reopened after a back-off of 1, 2, 4 ... s (capped; on `clock`, injectable), so
+/// the daemon resumes by itself when the camera comes back. Counts faults and reconnects.
+/// Bound to the capture thread.
+class V4l2FrameSource final : public pipeline::FrameSource {
+ public:
+  /// Throws InputError when the configured sizes contradict the rig (each IR image must be the
+  /// rig's left/right size, a side-by-side frame twice the width, colour the rig's rgb size).
+  /// `encoder` may be null (counts stay 0). Opens nothing yet (see open()).
+  V4l2FrameSource(V4l2Device& device, const geometry::Rig& rig, V4l2FrameSourceOptions options,
+                  const EncoderSource* encoder, Clock& clock);
+  ~V4l2FrameSource() override;
+
+  /// Opens and starts every camera now (next() does it on first use otherwise). False when one
+  /// failed: health() says why and next() retries after the back-off.
+  bool open();
+  /// Stops and closes every camera.
+  void close();
+
+  std::string description() const override;
+  const geometry::Rig& rig() const override { return rig_; }
+  pipeline::SourceStatus next(FrameSet& frame, std::chrono::nanoseconds timeout) override;
+  pipeline::SourceHealth health() const override;
+
+  const FrameSetAssembler& assembler() const { return assembler_; }
+  /// The message of the last fault ("" when none yet).
+  const std::string& lastFault() const { return lastFault_; }
+
+ private:
+  struct Device {
+    std::unique_ptr<V4l2Camera> camera;
+    std::optional<FrameConverter> converter;
+    Stream first = Stream::Left;
+    bool sideBySide = false;  // also delivers Stream::Right
+    ImageTarget target = ImageTarget::Grey;
+  };
+  pipeline::SourceStatus faultStatus(const std::string& why);
+  bool openAll();
+  bool drain(Device& device, std::string& fault);
+  void deliver(const AssembledSet& set, FrameSet& frame);
+  std::string streamingState() const;
+
+  V4l2Device& v4l2_;
+  geometry::Rig rig_;
+  V4l2FrameSourceOptions options_;
+  const EncoderSource* encoder_;
+  Clock& clock_;
+  std::vector<Device> devices_;
+  std::vector<pollfd> pollFds_;
+  FrameSetAssembler assembler_;
+  std::array<std::array<cv::Mat, 8>, kStreamCount> staging_;
+  std::array<std::int64_t, 8> stagingIndex_{};  // left stream: frame number of each slot
+  RetryBackoff backoff_;
+  bool opened_ = false;
+  bool faulted_ = false;
+  std::int64_t leftFrameNumber_ = 0;  // every left frame seen or known lost, across reconnects
+  std::uint64_t leftLost_ = 0;        // lost in the driver (sequence gaps) or undecodable
+  std::string lastFault_;
+  pipeline::SourceHealth health_;
+};
+
+}  // namespace pipescan::hardware
