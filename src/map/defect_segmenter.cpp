@@ -17,6 +17,34 @@ std::string_view defectKindName(DefectKind kind) {
 namespace {
 
 // Half the number of cells of `cellMm` that best fill `windowMm` with an odd count, 0..2.
+// Clockwise angle from `from` to `to`, [0, 360).
+double clockwise(double from, double to) {
+  const double angle = std::fmod(to - from, 360.0);
+  return angle < 0.0 ? angle + 360.0 : angle;
+}
+
+// Whether the clock extents of a and b overlap or come within `gapDeg` of each other.
+bool clockTouches(const Defect& a, const Defect& b, double gapDeg) {
+  return clockwise(a.clockFromDeg, b.clockFromDeg) <= a.clockExtentDeg() + gapDeg ||
+         clockwise(b.clockFromDeg, a.clockFromDeg) <= b.clockExtentDeg() + gapDeg;
+}
+
+// The smallest clockwise extent covering both a and b (which touch).
+void unionClock(const Defect& a, const Defect& b, double& from, double& extent) {
+  const double fromA = std::max(a.clockExtentDeg(), clockwise(a.clockFromDeg, b.clockFromDeg) +
+                                                        b.clockExtentDeg());
+  const double fromB = std::max(b.clockExtentDeg(), clockwise(b.clockFromDeg, a.clockFromDeg) +
+                                                        a.clockExtentDeg());
+  if (fromA <= fromB) {
+    from = a.clockFromDeg;
+    extent = fromA;
+  } else {
+    from = b.clockFromDeg;
+    extent = fromB;
+  }
+  extent = std::min(extent, 360.0);
+}
+
 int halfWindow(double windowMm, double cellMm) {
   if (!(windowMm > 0.0) || !(cellMm > 0.0)) return 0;
   return static_cast<int>(std::clamp(std::lround((windowMm / cellMm - 1.0) / 2.0), 0L, 2L));
@@ -385,6 +413,45 @@ std::size_t DefectSegmenter::memoryBytes() const {
          smoothed_.capacity() * sizeof(float) + regions_.capacity() * sizeof(Region) +
          occupancy_.capacity() * sizeof(std::uint64_t) +
          (freeList_.capacity() + live_.capacity() + liveNext_.capacity()) * sizeof(std::int32_t);
+}
+
+void mergeTouchingDefects(std::vector<Defect>& defects, double gapMm, double gapDeg) {
+  for (bool merged = true; merged;) {
+    merged = false;
+    for (std::size_t i = 0; i < defects.size() && !merged; ++i) {
+      for (std::size_t j = i + 1; j < defects.size() && !merged; ++j) {
+        Defect& a = defects[i];
+        const Defect& b = defects[j];
+        if (a.kind != b.kind) continue;
+        if (b.startMm > a.endMm + gapMm || a.startMm > b.endMm + gapMm) continue;
+        if (!clockTouches(a, b, gapDeg)) continue;
+        double from = 0.0;
+        double extent = 0.0;
+        unionClock(a, b, from, extent);
+        const double radiusA = a.widthMm / std::max(a.clockExtentDeg(), 1e-9);  // mm per deg
+        if (std::abs(b.peakMm) > std::abs(a.peakMm)) {
+          a.peakMm = b.peakMm;
+          a.peakDistanceMm = b.peakDistanceMm;
+          a.peakClockDeg = b.peakClockDeg;
+        }
+        a.startMm = std::min(a.startMm, b.startMm);
+        a.endMm = std::max(a.endMm, b.endMm);
+        a.clockFromDeg = from;
+        a.clockToDeg = extent >= 360.0 ? from : std::fmod(from + extent, 360.0);
+        if (extent >= 360.0) {
+          a.clockFromDeg = 0.0;
+          a.clockToDeg = 360.0;
+        } else if (a.clockToDeg == 0.0) {
+          a.clockToDeg = 360.0;
+        }
+        a.areaMm2 += b.areaMm2;
+        a.cells += b.cells;
+        a.widthMm = a.clockExtentDeg() * radiusA;
+        defects.erase(defects.begin() + static_cast<std::ptrdiff_t>(j));
+        merged = true;
+      }
+    }
+  }
 }
 
 }  // namespace pipescan::map

@@ -362,6 +362,8 @@ void DeviationMap::finish() {
   segmenter_.finish();
   overview_.finish();
   defects_ = segmenter_.defects();
+  // Fragments split off by a row of missing cells (occlusion) rejoin their defect.
+  mergeTouchingDefects(defects_, 2.0 * options_.rowMm, 3.0 * 360.0 / clockBins_);
   std::sort(defects_.begin(), defects_.end(), [](const Defect& a, const Defect& b) {
     if (a.startMm != b.startMm) return a.startMm < b.startMm;
     return a.clockFromDeg < b.clockFromDeg;

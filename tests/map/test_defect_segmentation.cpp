@@ -368,3 +368,55 @@ TEST_CASE("options out of range are refused with the option named", "[map][defec
   options.filter.shapeHarmonics = 7;
   CHECK_THROWS_AS(DeviationMap(options), pipescan::InputError);
 }
+
+namespace {
+
+pipescan::map::Defect boxDefect(pipescan::map::DefectKind kind, double start, double end,
+                                double from, double to, double peak) {
+  pipescan::map::Defect defect;
+  defect.kind = kind;
+  defect.startMm = start;
+  defect.endMm = end;
+  defect.clockFromDeg = from;
+  defect.clockToDeg = to;
+  defect.peakMm = peak;
+  defect.areaMm2 = (end - start) * 10.0;
+  defect.cells = 10;
+  defect.widthMm = defect.clockExtentDeg() * 2.6;
+  return defect;
+}
+
+}  // namespace
+
+TEST_CASE("a fragment split off a defect by missing cells rejoins it, and only of its kind") {
+  using pipescan::map::DefectKind;
+  // tools/demo's 3 mm hole came out as 218-240 mm, 144-152.5 deg plus a 218-221 mm sliver.
+  std::vector<pipescan::map::Defect> defects = {
+      boxDefect(DefectKind::Cavity, 218.0, 240.0, 144.0, 152.5, 3.09),
+      boxDefect(DefectKind::Cavity, 218.0, 221.0, 145.0, 146.0, 0.86),
+      boxDefect(DefectKind::Protrusion, 219.0, 230.0, 146.0, 150.0, -2.0),  // other kind
+      boxDefect(DefectKind::Cavity, 300.0, 320.0, 144.0, 152.0, 2.0),       // far along
+      boxDefect(DefectKind::Cavity, 219.0, 225.0, 200.0, 210.0, 1.5),       // far around
+  };
+  pipescan::map::mergeTouchingDefects(defects, 2.0, 3.0);
+  REQUIRE(defects.size() == 4);
+  CHECK(defects[0].startMm == 218.0);
+  CHECK(defects[0].endMm == 240.0);
+  CHECK(defects[0].clockFromDeg == 144.0);
+  CHECK(defects[0].clockToDeg == 152.5);
+  CHECK(defects[0].peakMm == 3.09);
+  CHECK(defects[0].cells == 20);
+
+  // Across 12 o'clock: 350-10 deg and 8-20 deg touch and become 350-20 deg.
+  std::vector<pipescan::map::Defect> wrapping = {
+      boxDefect(DefectKind::Protrusion, 10.0, 20.0, 350.0, 10.0, -1.0),
+      boxDefect(DefectKind::Protrusion, 15.0, 30.0, 8.0, 20.0, -4.0),
+  };
+  pipescan::map::mergeTouchingDefects(wrapping, 2.0, 3.0);
+  REQUIRE(wrapping.size() == 1);
+  CHECK(wrapping[0].clockFromDeg == 350.0);
+  CHECK(wrapping[0].clockToDeg == Approx(20.0));
+  CHECK(wrapping[0].startMm == 10.0);
+  CHECK(wrapping[0].endMm == 30.0);
+  CHECK(wrapping[0].peakMm == -4.0);
+}

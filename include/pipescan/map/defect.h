@@ -1,5 +1,7 @@
 #pragma once
 
+#include <vector>
+
 #include <cstdint>
 #include <string_view>
 
@@ -42,5 +44,12 @@ struct Defect {
     return extent > 0.0 ? extent : extent + 360.0;
   }
 };
+
+/// Merges defects of one kind whose extents overlap or nearly touch (within `gapMm` along the
+/// pipe and `gapDeg` around it) into one: a stripe occluded behind a defect's own edge leaves a
+/// row of missing cells that can split one defect into a large region and a small fragment
+/// inside or beside it. The merged defect spans both extents, keeps the larger peak and sums
+/// the areas and cells. Order is not kept (sort afterwards). Pure function.
+void mergeTouchingDefects(std::vector<Defect>& defects, double gapMm, double gapDeg);
 
 }  // namespace pipescan::map
