@@ -8,7 +8,8 @@
 // Free-running: frames pre-rendered by the simulator are fed as fast as the pipeline takes
 // them (a non-real-time source: nothing is dropped), so fps is the pipeline's throughput.
 // Paced: the same frames at 30 fps like a camera (real-time: the drop policy applies), where
-// the figures of merit are zero drops and the latency.
+// the figures of merit are zero drops and the latency. Latencies are taken after the first 30
+// frames (the ring's acquisition searches the whole image); fps counts every frame.
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
@@ -35,6 +36,7 @@ struct Arguments {
   int reps = 5;
   int workers = -1;  // -1: 0 and 1
   bool pacedOnly = false;
+  bool pin = false;  // stereo alone on core 1, the other stages on core 0
   int prerender = 24;
 };
 
@@ -56,8 +58,8 @@ class CycledFrames final : public pipeline::FrameSource {
     if (pacedFps_ > 0) {
       const auto now = std::chrono::steady_clock::now();
       if (next_ == 0) start_ = now;
-      const auto due = start_ + std::chrono::nanoseconds(
-                                    static_cast<std::int64_t>(1e9 * next_ / pacedFps_));
+      const auto due =
+          start_ + std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 * next_ / pacedFps_));
       if (due - now > timeout) {
         std::this_thread::sleep_for(timeout);
         return pipeline::SourceStatus::Timeout;
@@ -97,10 +99,13 @@ struct RunResult {
   std::uint64_t received = 0;
 };
 
+bool gPin = false;
+constexpr std::uint64_t kWarmUpFrames = 30;
+
 RunResult runOnce(const std::vector<FrameSet>& frames, const geometry::Rig& rig, int rays,
                   int count, int workers, double pacedFps, int run) {
-  const std::string endpoint = "ipc:///tmp/pipescan-bench-" + std::to_string(getpid()) + "-" +
-                               std::to_string(run);
+  const std::string endpoint =
+      "ipc:///tmp/pipescan-bench-" + std::to_string(getpid()) + "-" + std::to_string(run);
   tether::Publisher publisher(endpoint, 1000);
   pipeline::TetherSink sink(&publisher, nullptr, {.statusHz = 5.0, .sessionId = 1, .startNs = 0});
   CycledFrames source(frames, rig, count, pacedFps);
@@ -108,6 +113,13 @@ RunResult runOnce(const std::vector<FrameSet>& frames, const geometry::Rig& rig,
   options.scan.rayCount = rays;
   options.pipeline.stereoWorkers = workers;
   options.startMeasuring = false;
+  if (gPin) {
+    options.threads.stereo.cpu = 1;
+    options.threads.stereoWorker.cpu = 0;
+    options.threads.capture.cpu = 0;
+    options.threads.fusion.cpu = 0;
+    options.threads.publish.cpu = 0;
+  }
   pipeline::Pipeline pipe(source, sink, options);
   sink.attach(&pipe);
 
@@ -134,6 +146,11 @@ RunResult runOnce(const std::vector<FrameSet>& frames, const geometry::Rig& rig,
   while (!subscribed.load()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   const double started = bench::nowSeconds();
   pipe.setMeasuring(true);
+  // Latency in steady state: the first frames acquire the ring with a whole-image search.
+  while (received.load() < kWarmUpFrames && !pipe.finished()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  sink.resetLatencies();
   pipe.join();
   const double seconds = bench::nowSeconds() - started;
   // Let the subscriber take what is in flight.
@@ -187,7 +204,8 @@ Arguments parse(int argc, char** argv) {
           "  --frames K      frames per timed run (default 600)\n"
           "  --reps R        timed runs per row, >= 1 (default 5)\n"
           "  --workers W     stereo workers 0..3 (default: rows for 0 and 1)\n"
-          "  --paced-only    only the paced 30 fps latency runs\n");
+          "  --paced-only    only the paced 30 fps latency runs\n"
+          "  --pin           pin stereo to core 1 and the other stages to core 0\n");
       std::exit(0);
     } else if (key == "--rays") {
       arguments.rays = value();
@@ -197,6 +215,8 @@ Arguments parse(int argc, char** argv) {
       arguments.reps = std::max(1, value());
     } else if (key == "--workers") {
       arguments.workers = value();
+    } else if (key == "--pin") {
+      arguments.pin = true;
     } else if (key == "--paced-only") {
       arguments.pacedOnly = true;
     } else {
@@ -211,25 +231,26 @@ Arguments parse(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   const Arguments arguments = parse(argc, argv);
+  gPin = arguments.pin;
   sim::ScenarioParams params = sim::makeScenario("defects_300");
   sim::Simulator simulator(params);
   std::vector<FrameSet> frames(static_cast<std::size_t>(arguments.prerender));
-  std::fprintf(stderr, "rendering %d frames of %s ...\n", arguments.prerender,
-               params.name.c_str());
+  std::fprintf(stderr, "rendering %d frames of %s ...\n", arguments.prerender, params.name.c_str());
   for (int k = 0; k < arguments.prerender; ++k) {
     simulator.render(k, frames[static_cast<std::size_t>(k)]);
   }
-  const std::vector<int> rows =
-      arguments.rays > 0 ? std::vector<int>{arguments.rays} : std::vector<int>{1000, 3000, 6000, 12000};
+  const std::vector<int> rows = arguments.rays > 0 ? std::vector<int>{arguments.rays}
+                                                   : std::vector<int>{1000, 3000, 6000, 12000};
   const std::vector<int> workerRows =
       arguments.workers >= 0 ? std::vector<int>{arguments.workers} : std::vector<int>{0, 1};
   const unsigned cores = std::thread::hardware_concurrency();
   int run = 0;
 
   if (!arguments.pacedOnly) {
-    std::printf("\nWhole pipeline, free-running (%d frames a run, %d runs, %u cores; paper: 4 "
-                "cores, ROS)\n",
-                arguments.frames, arguments.reps, cores);
+    std::printf(
+        "\nWhole pipeline, free-running (%d frames a run, %d runs, %u cores; paper: 4 "
+        "cores, ROS)\n",
+        arguments.frames, arguments.reps, cores);
     std::printf("%8s %8s %22s %8s %10s %10s %10s %7s\n", "points", "workers", "fps median (range)",
                 "paper", "p50 ms", "p99 ms", "max ms", "drops");
     bench::printRule(92);
@@ -259,16 +280,17 @@ int main(int argc, char** argv) {
 
   std::printf("\nPaced at 30 fps like a camera (%d frames a run): zero drops and latency wanted\n",
               300);
-  std::printf("%8s %8s %10s %10s %10s %7s %9s\n", "points", "workers", "p50 ms", "p99 ms",
-              "max ms", "drops", "received");
+  std::printf("%8s %8s %10s %10s %10s %7s %9s\n", "points", "workers", "p50 ms", "p99 ms", "max ms",
+              "drops", "received");
   bench::printRule(70);
-  for (const int rays : arguments.rays > 0 ? std::vector<int>{arguments.rays}
-                                           : std::vector<int>{3000, 6000}) {
-    const int workers = arguments.workers >= 0 ? arguments.workers : 0;
-    const RunResult result = runOnce(frames, simulator.rig(), rays, 300, workers, 30.0, run++);
-    std::printf("%8d %8d %10.2f %10.2f %10.2f %7llu %9llu\n", rays, workers, result.p50Ms,
-                result.p99Ms, result.maxMs, static_cast<unsigned long long>(result.drops),
-                static_cast<unsigned long long>(result.received));
+  for (const int rays :
+       arguments.rays > 0 ? std::vector<int>{arguments.rays} : std::vector<int>{3000, 6000}) {
+    for (const int workers : workerRows) {
+      const RunResult result = runOnce(frames, simulator.rig(), rays, 300, workers, 30.0, run++);
+      std::printf("%8d %8d %10.2f %10.2f %10.2f %7llu %9llu\n", rays, workers, result.p50Ms,
+                  result.p99Ms, result.maxMs, static_cast<unsigned long long>(result.drops),
+                  static_cast<unsigned long long>(result.received));
+    }
   }
   return 0;
 }

@@ -248,6 +248,22 @@ void Pipeline::captureLoop() {
   frameQueue_.wake();
 }
 
+template <typename Own>
+void Pipeline::runWorkers(JobKind kind, std::uint32_t slot, Own&& own) {
+  const int workers = options_.pipeline.stereoWorkers;
+  jobKind_.store(kind, std::memory_order_relaxed);
+  jobSlot_.store(slot, std::memory_order_relaxed);
+  jobsDone_.store(0, std::memory_order_relaxed);
+  jobGeneration_.fetch_add(1, std::memory_order_release);
+  jobEvent_.notify();
+  own();
+  for (;;) {
+    const auto generation = jobsDoneEvent_.generation();
+    if (jobsDone_.load(std::memory_order_acquire) == workers) break;
+    jobsDoneEvent_.waitFor(generation, std::chrono::milliseconds(100));
+  }
+}
+
 void Pipeline::triangulateShared(std::uint32_t slot) {
   const int workers = options_.pipeline.stereoWorkers;
   const int rays = options_.scan.rayCount;
@@ -256,18 +272,9 @@ void Pipeline::triangulateShared(std::uint32_t slot) {
     stereo_.triangulate(0, rays, frame);
     return;
   }
-  jobSlot_.store(slot, std::memory_order_relaxed);
-  jobsDone_.store(0, std::memory_order_relaxed);
-  jobGeneration_.fetch_add(1, std::memory_order_release);
-  jobEvent_.notify();
   // This thread takes the first share; worker w the share w + 1.
   const int share = (rays + workers) / (workers + 1);
-  stereo_.triangulate(0, share, frame);
-  for (;;) {
-    const auto generation = jobsDoneEvent_.generation();
-    if (jobsDone_.load(std::memory_order_acquire) == workers) break;
-    jobsDoneEvent_.waitFor(generation, std::chrono::milliseconds(100));
-  }
+  runWorkers(JobKind::Triangulate, slot, [&] { stereo_.triangulate(0, share, frame); });
 }
 
 void Pipeline::stereoWorkerLoop(int worker) {
@@ -284,8 +291,12 @@ void Pipeline::stereoWorkerLoop(int worker) {
     }
     seen = job;
     const std::uint32_t slot = jobSlot_.load(std::memory_order_relaxed);
-    const int begin = share * (worker + 1);
-    stereo_.triangulate(begin, std::min(rays, begin + share), stereoFrames_[slot]);
+    if (jobKind_.load(std::memory_order_relaxed) == JobKind::TrackRight) {
+      if (worker == 0) stereo_.trackRight(frames_[slot], stereoFrames_[slot]);
+    } else {
+      const int begin = share * (worker + 1);
+      stereo_.triangulate(begin, std::min(rays, begin + share), stereoFrames_[slot]);
+    }
     jobsDone_.fetch_add(1, std::memory_order_acq_rel);
     jobsDoneEvent_.notify();
   }
@@ -320,7 +331,14 @@ void Pipeline::stereoLoop() {
     const std::int64_t startNs = monotonicNs();
     if (options_.itemHook) options_.itemHook("stereo", options_.itemHookContext);
     profile::StereoFrame& stereoFrame = stereoFrames_[slot];
-    stereo_.begin(frames_[slot], planes_.forFrame(framesSeen), stereoFrame);
+    stereo_.startFrame(frames_[slot], planes_.forFrame(framesSeen), stereoFrame);
+    if (options_.pipeline.stereoWorkers > 0) {
+      // The right image is tracked by worker 0 while this thread tracks the left.
+      runWorkers(JobKind::TrackRight, slot, [&] { stereo_.trackLeft(frames_[slot], stereoFrame); });
+    } else {
+      stereo_.trackLeft(frames_[slot], stereoFrame);
+      stereo_.trackRight(frames_[slot], stereoFrame);
+    }
     triangulateShared(slot);
     ++framesSeen;
     while (!fusionQueue_.push(slot)) std::this_thread::yield();  // sized to the pool: never full

@@ -247,6 +247,11 @@ LatencyHistogram TetherSink::latencies() const {
   return latency_;
 }
 
+void TetherSink::resetLatencies() {
+  const std::lock_guard lock(mutex_);
+  latency_ = {};
+}
+
 bool TetherSink::finished() const {
   const std::lock_guard lock(mutex_);
   return finished_;

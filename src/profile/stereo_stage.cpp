@@ -51,6 +51,15 @@ StereoStage::StereoStage(const geometry::Rig& rig, const ScanCoreOptions& option
 
 bool StereoStage::begin(const FrameSet& frame,
                         const std::optional<geometry::Plane>& predictionPlane, StereoFrame& out) {
+  startFrame(frame, predictionPlane, out);
+  trackLeft(frame, out);
+  trackRight(frame, out);
+  return out.leftFound;
+}
+
+void StereoStage::startFrame(const FrameSet& frame,
+                             const std::optional<geometry::Plane>& predictionPlane,
+                             StereoFrame& out) {
   if (out.rays.size() != static_cast<std::size_t>(rayCount_)) {
     out.rays.assign(static_cast<std::size_t>(rayCount_), RayDepth{});
   }
@@ -59,15 +68,24 @@ bool StereoStage::begin(const FrameSet& frame,
   out.encoderCounts = frame.encoderCounts;
   out.leftHits = 0;
   out.rightHits = 0;
+  out.leftFound = false;
+  out.rightFound = false;
   predictionPlane_ = predictionPlane;
+}
+
+bool StereoStage::trackLeft(const FrameSet& frame, StereoFrame& out) {
   out.leftFound = leftTracker_.track(frame.left);
-  out.rightFound = rightTracker_.track(frame.right);
   if (out.leftFound) out.leftHits = rectifyRing(leftTracker_, leftMap_, leftRect_);
+  return out.leftFound;
+}
+
+bool StereoStage::trackRight(const FrameSet& frame, StereoFrame& out) {
+  out.rightFound = rightTracker_.track(frame.right);
   if (out.rightFound) {
     out.rightHits = rectifyRing(rightTracker_, rightMap_, rightRect_);
     matcher_.indexRight(rightRect_);
   }
-  return out.leftFound;
+  return out.rightFound;
 }
 
 void StereoStage::triangulate(int begin, int end, StereoFrame& out) const {

@@ -98,8 +98,9 @@ struct PipelineOptions {
 ///      ^-------- free frame slots (from stereo's drops and from fusion) ----'      |
 ///                              free ring slots <-----------------------------------'
 ///
-/// capture reads the source into a free frame slot; stereo runs the StereoStage (its rows split
-/// with stereo_workers threads); fusion runs the FusionStage and colours the ring; publish
+/// capture reads the source into a free frame slot; stereo runs the StereoStage (with
+/// stereo_workers threads, worker 0 tracks the right image while stereo tracks the left, and
+/// all share the rows' triangulation); fusion runs the FusionStage and colours the ring; publish
 /// hands the ring to the sink. The laser plane that predicts frame k's disparities is fusion's
 /// after frame k-2 (profile::kPredictionPlaneLag), exactly as in profile::ScanCore, so the
 /// pipeline's rings equal `pipescan process`'s on the same frames.
@@ -141,8 +142,13 @@ class Pipeline {
   void stereoWorkerLoop(int worker);
   void fusionLoop();
   void publishLoop();
+  // What the stereo workers are asked to do for the current frame.
+  enum class JobKind : std::uint8_t { TrackRight, Triangulate };
   bool takeFreeFrame(std::uint32_t& slot);
   void triangulateShared(std::uint32_t slot);
+  // Posts `kind` on `slot` to every worker, runs `own` on this thread, waits for the workers.
+  template <typename Own>
+  void runWorkers(JobKind kind, std::uint32_t slot, Own&& own);
   std::string place(const std::string& name, const config::ThreadConfig& placement);
 
   FrameSource& source_;
@@ -178,6 +184,7 @@ class Pipeline {
   // Stereo workers.
   std::atomic<std::uint32_t> jobGeneration_{0};
   std::atomic<std::uint32_t> jobSlot_{0};
+  std::atomic<JobKind> jobKind_{JobKind::Triangulate};
   std::atomic<int> jobsDone_{0};
   WakeEvent jobEvent_;
   WakeEvent jobsDoneEvent_;

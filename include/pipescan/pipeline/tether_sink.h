@@ -69,6 +69,9 @@ class TetherSink final : public RingSink {
   void setHealthProblem(const std::string& problem);
   /// Any thread: capture-to-publish latencies so far.
   LatencyHistogram latencies() const;
+  /// Any thread: forgets the latencies so far (e.g. after a warm-up: the first frames acquire
+  /// the ring with a whole-image search).
+  void resetLatencies();
   bool finished() const;
 
  private:

@@ -31,8 +31,16 @@ class StereoStage {
 
   /// Extraction and rectification of `frame`; fills out's header and sizes out.rays. Returns
   /// false when the left image has no ring (then triangulate() leaves every ray empty).
+  /// The same as startFrame(), trackLeft() and trackRight() in a row.
   bool begin(const FrameSet& frame, const std::optional<geometry::Plane>& predictionPlane,
              StereoFrame& out);
+  /// begin() in parts, so the two images can be tracked on two threads at once: startFrame()
+  /// first, then trackLeft() and trackRight() (which touch disjoint state, and disjoint
+  /// fields of `out`), both finished before triangulate().
+  void startFrame(const FrameSet& frame, const std::optional<geometry::Plane>& predictionPlane,
+                  StereoFrame& out);
+  bool trackLeft(const FrameSet& frame, StereoFrame& out);
+  bool trackRight(const FrameSet& frame, StereoFrame& out);
   /// Stereo depth for rays [begin, end) of the frame last begun.
   void triangulate(int begin, int end, StereoFrame& out) const;
 
