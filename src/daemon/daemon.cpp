@@ -12,6 +12,7 @@
 #include "pipescan/common/input_error.h"
 #include "pipescan/hardware/hardware_frame_source.h"
 #include "pipescan/io/rig_file.h"
+#include "pipescan/pipeline/monotonic_clock.h"
 #include "pipescan/pipeline/pipeline.h"
 #include "pipescan/pipeline/replay_source.h"
 #include "pipescan/pipeline/sim_source.h"
@@ -31,11 +32,7 @@ namespace pipescan::daemon {
 
 namespace {
 
-std::int64_t monotonicNs() {
-  timespec now{};
-  clock_gettime(CLOCK_MONOTONIC, &now);
-  return static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec;
-}
+using pipeline::monotonicNs;
 
 void log(const std::string& line) {
   std::fprintf(stderr, "pipescand: %s\n", line.c_str());

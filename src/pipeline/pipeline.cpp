@@ -1,4 +1,5 @@
 #include "pipescan/pipeline/pipeline.h"
+#include "pipescan/pipeline/monotonic_clock.h"
 
 #include <time.h>
 
@@ -13,12 +14,6 @@ namespace {
 
 constexpr auto kIdleWait = std::chrono::milliseconds(20);
 constexpr auto kSourceTimeout = std::chrono::milliseconds(50);
-
-std::int64_t monotonicNs() {
-  timespec now{};
-  clock_gettime(CLOCK_MONOTONIC, &now);
-  return static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec;
-}
 
 // Adds the time from `startNs` to now to `counters`' busy time and marks progress.
 void finishItem(StageCounters& counters, std::int64_t startNs) {

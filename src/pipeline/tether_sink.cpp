@@ -1,4 +1,5 @@
 #include "pipescan/pipeline/tether_sink.h"
+#include "pipescan/pipeline/monotonic_clock.h"
 
 #include <time.h>
 
@@ -12,12 +13,6 @@
 namespace pipescan::pipeline {
 
 namespace {
-
-std::int64_t monotonicNs() {
-  timespec now{};
-  clock_gettime(CLOCK_MONOTONIC, &now);
-  return static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec;
-}
 
 // MCAP log times are Unix-epoch nanoseconds (docs/wire.md).
 std::uint64_t unixNs() {
