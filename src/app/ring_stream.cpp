@@ -63,6 +63,8 @@ void RingStream::add(std::string_view topic, std::string_view payload) {
     wire::RingMeta meta;
     decoder_.decode(payload, ring_, meta);
     startSession(meta.sessionId);
+    // The first ring of a session tells how many of that session's rings never arrived.
+    if (!ringGaps_.started()) ringsLost_ += meta.sequence;
     ringsLost_ += ringGaps_.observe(meta.sequence);
     ring_.distanceMm += distanceOffsetMm_;
     lastDistanceMm_ = ring_.distanceMm;

@@ -144,7 +144,17 @@ std::string statusLine(const wire::DaemonStatus& status) {
 
 }  // namespace
 
+void checkSupported(const config::DaemonConfig& config) {
+  if (config.recorder.rawEveryNth != 0) {
+    throw InputError(config.file.string() +
+                     ": recorder.raw_every_nth = " + std::to_string(config.recorder.rawEveryNth) +
+                     ": logging raw frame sets is not available in this version of pipescand "
+                     "(ring scans, status and marks are recorded); set it to 0");
+  }
+}
+
 int runDaemon(const config::DaemonConfig& config) {
+  checkSupported(config);
   service::ShutdownSignals signals;  // before any thread starts
   service::ServiceNotifier notifier;
   const std::int64_t startNs = monotonicNs();

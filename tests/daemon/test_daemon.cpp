@@ -274,4 +274,61 @@ TEST_CASE("pipescand --check-config names the key, the valid range and the value
                        dir / "bad.log");
   CHECK(invalid.wait(10s) == 2);
   CHECK(invalid.log().find("pipeline.queue_depth must be 1..128, got 0") != std::string::npos);
+  const auto unsupported = writeConfig(dir, "raw_every_nth = 10\n");  // inside [recorder]
+  ChildProcess refused(builtProgram("src/daemon/pipescand"),
+                       {"--check-config", unsupported.string()}, {}, dir / "unsupported.log");
+  CHECK(refused.wait(10s) == 2);
+  CHECK(refused.log().find("recorder.raw_every_nth = 10: logging raw frame sets is not "
+                           "available") != std::string::npos);
+}
+
+TEST_CASE("The station survives a daemon restart and continues the map after it") {
+  testing::TempDir dir("pipescand-restart");
+  const auto config = writeConfig(dir, "");
+  // No recording needed here.
+  const std::vector<std::string> daemonArguments = {"--config", config.string(), "--set",
+                                                    "recorder.enabled=false"};
+  ChildProcess station(builtProgram("src/app/pipescan"),
+                       {"station", "--connect", "ipc://" + (dir / "tether").string(), "--out",
+                        (dir / "OUTS").string(), "--snapshot-s", "1"},
+                       {}, dir / "station.log");
+  {
+    testing::NotifySocket notify;
+    ChildProcess first(builtProgram("src/daemon/pipescand"), daemonArguments,
+                       {{"NOTIFY_SOCKET", notify.path()}}, dir / "first.log");
+    REQUIRE(notify.waitForField("READY", "1", 30s));
+    std::this_thread::sleep_for(2500ms);
+    first.signal(SIGTERM);
+    REQUIRE(first.wait(5s) == 0);
+  }
+  std::vector<std::string> secondArguments = daemonArguments;
+  secondArguments.insert(secondArguments.end(), {"--set", "source.sim.frames=20"});
+  ChildProcess second(builtProgram("src/daemon/pipescand"), secondArguments, {},
+                      dir / "second.log");
+  REQUIRE(second.wait(60s) == 0);
+  const auto stationExit = station.wait(30s);
+  INFO(station.log());
+  REQUIRE(stationExit == 0);
+  CHECK(station.log().find("the daemon restarted") != std::string::npos);
+  CHECK(station.log().find("from 2 session(s)") != std::string::npos);
+
+  // One map: distances go on increasing across the restart.
+  std::ifstream profiles(dir / "OUTS" / "profiles.csv");
+  std::string line;
+  std::getline(profiles, line);  // header
+  REQUIRE(line.find("distance_mm") != std::string::npos);
+  std::size_t column = 0;
+  for (std::size_t at = 0; at < line.find("distance_mm"); ++at) column += line[at] == ',';
+  double last = -1.0;
+  int rows = 0;
+  while (std::getline(profiles, line)) {
+    std::stringstream fields(line);
+    std::string field;
+    for (std::size_t c = 0; c <= column; ++c) std::getline(fields, field, ',');
+    const double distance = std::stod(field);
+    CHECK(distance >= last);
+    last = distance;
+    ++rows;
+  }
+  CHECK(rows >= 25);
 }
