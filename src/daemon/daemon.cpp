@@ -144,17 +144,7 @@ std::string statusLine(const wire::DaemonStatus& status) {
 
 }  // namespace
 
-void checkSupported(const config::DaemonConfig& config) {
-  if (config.recorder.rawEveryNth != 0) {
-    throw InputError(config.file.string() +
-                     ": recorder.raw_every_nth = " + std::to_string(config.recorder.rawEveryNth) +
-                     ": logging raw frame sets is not available in this version of pipescand "
-                     "(ring scans, status and marks are recorded); set it to 0");
-  }
-}
-
 int runDaemon(const config::DaemonConfig& config) {
-  checkSupported(config);
   service::ShutdownSignals signals;  // before any thread starts
   service::ServiceNotifier notifier;
   const std::int64_t startNs = monotonicNs();
@@ -189,6 +179,8 @@ int runDaemon(const config::DaemonConfig& config) {
   options.pipeline = config.pipeline;
   options.threads = config.threads;
   options.startMeasuring = config.service.startScanning;
+  // Raw frame sets only go to the recorder.
+  options.rawEveryNth = config.recorder.enabled ? config.recorder.rawEveryNth : 0;
   if (injector.armFromEnvironment(std::chrono::steady_clock::now())) {
     injector.validateStage({"capture", "stereo", "fusion", "publish"});
     log(std::string("fault injection armed: ") + service::StallInjector::kEnvironmentVariable);

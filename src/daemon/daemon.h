@@ -14,9 +14,4 @@ namespace pipescan::daemon {
 /// drained, recorder closed). Returns the process exit code.
 int runDaemon(const config::DaemonConfig& config);
 
-/// Checks what this build of pipescand supports beyond the config's own rules (the config file
-/// describes the product; a feature not built yet is refused here, before READY, naming the
-/// key). Throws InputError.
-void checkSupported(const config::DaemonConfig& config);
-
 }  // namespace pipescan::daemon

@@ -52,7 +52,6 @@ int main(int argc, char** argv) {
   try {
     const pipescan::config::DaemonConfig config =
         pipescan::config::loadDaemonConfig(file, overrides);
-    pipescan::daemon::checkSupported(config);
     if (checkOnly) {
       std::printf("%s: valid\n", file.c_str());
       return 0;

@@ -46,6 +46,9 @@ Pipeline::Pipeline(FrameSource& source, RingSink& sink, const PipelineOptions& o
       stereoFrames_(frames_.size()),
       rings_(checkedCount(options.pipeline.ringPool, 3, "ring_pool")),
       ringTimings_(rings_.size()),
+      ringRawSlot_(rings_.size(), -1),
+      rawFrames_(options.rawEveryNth > 0 ? 2 : 0),
+      rawReturn_(2),
       frameQueue_(checkedCount(options.pipeline.queueDepth, 1, "queue_depth")),
       stereoReturn_(frames_.size()),
       fusionQueue_(frames_.size()),
@@ -68,15 +71,22 @@ Pipeline::Pipeline(FrameSource& source, RingSink& sink, const PipelineOptions& o
   for (auto& ring : rings_) ring.points.assign(rays, profile::RingPoint{});
   freeFrames_.reserve(frames_.size());
   for (std::uint32_t i = 0; i < frames_.size(); ++i) freeFrames_.push_back(i);
+  for (std::uint32_t i = 0; i < rawFrames_.size(); ++i) freeRaw_.push_back(i);
+  if (options.rawEveryNth < 0) {
+    throw InputError("pipeline option raw_every_nth must be >= 0, got " +
+                     std::to_string(options.rawEveryNth));
+  }
   freeRings_.reserve(rings_.size());
   for (std::uint32_t i = 0; i < rings_.size(); ++i) freeRings_.push_back(i);
   // Frame buffers get their sizes from the first frames each slot receives; the rig says what
   // they will be, so allocate them now and keep the per-frame path free of allocation.
   const geometry::Rig& rig = source.rig();
-  for (auto& frame : frames_) {
-    frame.left.create(rig.left.heightPx, rig.left.widthPx, CV_8UC1);
-    frame.right.create(rig.right.heightPx, rig.right.widthPx, CV_8UC1);
-    frame.rgb.create(rig.rgb.heightPx, rig.rgb.widthPx, CV_8UC3);
+  for (auto* pool : {&frames_, &rawFrames_}) {
+    for (auto& frame : *pool) {
+      frame.left.create(rig.left.heightPx, rig.left.widthPx, CV_8UC1);
+      frame.right.create(rig.right.heightPx, rig.right.widthPx, CV_8UC1);
+      frame.rgb.create(rig.rgb.heightPx, rig.rgb.widthPx, CV_8UC3);
+    }
   }
   warnings_.reserve(16);
 }
@@ -385,6 +395,10 @@ void Pipeline::fusionLoop() {
       sharedPlane_ = plane;
       sharedPlaneResidualMm_ = fusion_.planeEstimator().rmsResidualMm();
     }
+    ringRawSlot_[ringSlot] = -1;
+    if (options_.rawEveryNth > 0 && frames_[slot].index % options_.rawEveryNth == 0) {
+      keepRawFrame(slot, ringSlot);
+    }
     RingTiming& timing = ringTimings_[ringSlot];
     timing.sequence = static_cast<std::uint64_t>(framesFused - 1);
     timing.captureNs = captureNs_[slot];
@@ -395,6 +409,30 @@ void Pipeline::fusionLoop() {
   }
   fusionDone_.store(true, std::memory_order_release);
   ringQueue_.wake();
+}
+
+void Pipeline::keepRawFrame(std::uint32_t slot, std::uint32_t ringSlot) {
+  std::uint32_t returned = 0;
+  while (rawReturn_.pop(returned)) freeRaw_.push_back(returned);
+  if (freeRaw_.empty()) {
+    rawFramesSkipped_.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  const std::uint32_t raw = freeRaw_.back();
+  freeRaw_.pop_back();
+  const FrameSet& from = frames_[slot];
+  FrameSet& to = rawFrames_[raw];
+  from.left.copyTo(to.left);  // into the buffers allocated at start
+  from.right.copyTo(to.right);
+  if (from.rgb.empty()) {
+    to.rgb.release();
+  } else {
+    from.rgb.copyTo(to.rgb);
+  }
+  to.index = from.index;
+  to.timestampNs = from.timestampNs;
+  to.encoderCounts = from.encoderCounts;
+  ringRawSlot_[ringSlot] = static_cast<std::int32_t>(raw);
 }
 
 void Pipeline::publishLoop() {
@@ -415,7 +453,10 @@ void Pipeline::publishLoop() {
     }
     const std::int64_t startNs = monotonicNs();
     if (options_.itemHook) options_.itemHook("publish", options_.itemHookContext);
-    sink_.publishRing(rings_[slot], ringTimings_[slot]);
+    const std::int32_t raw = ringRawSlot_[slot];
+    sink_.publishRing(rings_[slot], ringTimings_[slot],
+                      raw >= 0 ? &rawFrames_[static_cast<std::size_t>(raw)] : nullptr);
+    if (raw >= 0) rawReturn_.push(static_cast<std::uint32_t>(raw));
     ringReturn_.push(slot);
     finishItem(publishCounters_, startNs);
   }
@@ -451,6 +492,7 @@ PipelineSnapshot Pipeline::snapshot() const {
   snapshot.stages[0].workWaiting =
       snapshot.measuring && !snapshot.sourceEnded && !captureDone_.load(std::memory_order_acquire);
   snapshot.framesCaptured = framesCaptured_.load(std::memory_order_relaxed);
+  snapshot.rawFramesSkipped = rawFramesSkipped_.load(std::memory_order_relaxed);
   snapshot.sourceDescription = sourceDescription_;
   const std::lock_guard lock(sharedMutex_);
   snapshot.source = sourceHealth_;

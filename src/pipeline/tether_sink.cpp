@@ -67,7 +67,8 @@ TetherSink::TetherSink(tether::Publisher* publisher, record::Recorder* recorder,
   lastStatusTime_ = std::chrono::steady_clock::now();
 }
 
-void TetherSink::publishRing(const profile::RingScan& ring, const RingTiming& timing) {
+void TetherSink::publishRing(const profile::RingScan& ring, const RingTiming& timing,
+                             const FrameSet* rawFrame) {
   wire::RingMeta meta;
   meta.sequence = ringsPublished_;
   meta.publishTimeNs = monotonicNs();
@@ -77,6 +78,17 @@ void TetherSink::publishRing(const profile::RingScan& ring, const RingTiming& ti
   if (recorder_) {
     recorder_->write(ringChannel_, unixNs(), static_cast<std::uint64_t>(meta.publishTimeNs),
                      bytes(payload));
+  }
+  if (rawFrame && recorder_) {
+    // Raw sets are recorded only: a few MB each would swamp the tether.
+    if (framesChannel_ == 0) {
+      const std::string schema = wire::schemaFileDescriptorSet();
+      framesChannel_ = recorder_->registerChannel(wire::kFramesTopic, wire::kFramesSchemaName,
+                                                  wire::kMcapSchemaEncoding, bytes(schema),
+                                                  wire::kMcapMessageEncoding);
+    }
+    recorder_->write(framesChannel_, unixNs(), static_cast<std::uint64_t>(meta.publishTimeNs),
+                     bytes(rawEncoder_.encode(*rawFrame, options_.sessionId)));
   }
   lastRingSequence_ = ringsPublished_++;
   const std::lock_guard lock(mutex_);

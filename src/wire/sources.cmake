@@ -6,6 +6,7 @@ list(APPEND PIPESCAN_RUNTIME_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/daemon_status.cpp
   ${CMAKE_CURRENT_LIST_DIR}/envelope.cpp
   ${CMAKE_CURRENT_LIST_DIR}/position_mark.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/raw_frame_set.cpp
   ${CMAKE_CURRENT_LIST_DIR}/ring_codec.cpp
   ${CMAKE_CURRENT_LIST_DIR}/schema.cpp
 )

@@ -9,12 +9,16 @@
 #include <string>
 #include <thread>
 
+#include <opencv2/core.hpp>
 #include "child_process.h"
+
 #include "pipescan/record/mcap_reader.h"
 #include "pipescan/sim/scenario.h"
+#include "pipescan/sim/simulator.h"
 #include "pipescan/sim/write_run.h"
 #include "pipescan/tether/subscriber.h"
 #include "pipescan/wire/control.h"
+#include "pipescan/wire/raw_frame_set.h"
 #include "support/notify_socket.h"
 #include "support/temp_dir.h"
 
@@ -73,6 +77,24 @@ std::size_t indexOf(const std::vector<testing::NotifyMessage>& messages, std::st
   return messages.size();
 }
 
+// Waits until the daemon of `dir` has published `rings` rings (asking its control channel).
+bool waitForRings(const testing::TempDir& dir, std::uint64_t rings, std::chrono::seconds timeout) {
+  wire::ControlRequest status;
+  status.command = wire::Command::Status;
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    std::string reply;
+    std::string error;
+    if (tether::requestControl("ipc://" + (dir / "control").string(),
+                               wire::encodeControlRequest(status), reply, 1s, error)) {
+      const auto decoded = wire::decodeControlReply(reply);
+      if (decoded.status && decoded.status->ringsPublished >= rings) return true;
+    }
+    std::this_thread::sleep_for(200ms);
+  }
+  return false;
+}
+
 wire::ControlReply control(const testing::TempDir& dir, const wire::ControlRequest& request) {
   std::string reply;
   std::string error;
@@ -86,7 +108,7 @@ wire::ControlReply control(const testing::TempDir& dir, const wire::ControlReque
 TEST_CASE("pipescand notifies READY, STATUS and WATCHDOG, then STOPPING and exits on SIGTERM") {
   testing::TempDir dir("pipescand-notify");
   testing::NotifySocket notify;
-  const auto config = writeConfig(dir, "");
+  const auto config = writeConfig(dir, "raw_every_nth = 5\n");  // inside [recorder]
   ChildProcess daemon(builtProgram("src/daemon/pipescand"), {"--config", config.string()},
                       {{"NOTIFY_SOCKET", notify.path()}, {"WATCHDOG_USEC", "1000000"}},
                       dir / "daemon.log");
@@ -101,6 +123,7 @@ TEST_CASE("pipescand notifies READY, STATUS and WATCHDOG, then STOPPING and exit
         return false;
       },
       5s));
+  REQUIRE(waitForRings(dir, 12, 120s));  // enough for a few raw frame sets
   const auto signalled = std::chrono::steady_clock::now();
   daemon.signal(SIGTERM);
   REQUIRE(notify.waitForField("STOPPING", "1", 2s));
@@ -118,13 +141,35 @@ TEST_CASE("pipescand notifies READY, STATUS and WATCHDOG, then STOPPING and exit
   CHECK(watchdog < stopping);
   for (const auto& m : messages) CHECK(m.senderPid == daemon.pid());  // NotifyAccess=main
 
-  // The recorder was closed cleanly: a complete file with every ring the daemon published.
+  // The recorder was closed cleanly: a complete file with every ring the daemon published, and
+  // every 5th raw frame set, as the simulator rendered it.
   record::McapReader reader(onlyRecording(dir / "rec"));
   record::McapMessage message;
   int rings = 0;
-  while (reader.next(message)) rings += message.topic == "ring" ? 1 : 0;
+  std::vector<FrameSet> raw;
+  while (reader.next(message)) {
+    rings += message.topic == "ring" ? 1 : 0;
+    if (message.topic == "frames") {
+      FrameSet frame;
+      std::uint64_t session = 0;
+      wire::decodeRawFrameSet(
+          std::string_view(reinterpret_cast<const char*>(message.payload.data()),
+                           message.payload.size()),
+          frame, session);
+      raw.push_back(frame);
+    }
+  }
   CHECK(reader.report().complete);
   CHECK(rings > 0);
+  REQUIRE(raw.size() >= 2);
+  CHECK(static_cast<int>(raw.size()) == (rings + 4) / 5);
+  sim::Simulator simulator(sim::makeScenario("defects_300"));
+  FrameSet expected;
+  simulator.render(raw[1].index, expected);
+  CHECK(raw[1].index == 5);
+  CHECK(raw[1].encoderCounts == expected.encoderCounts);
+  CHECK(cv::norm(raw[1].left, expected.left, cv::NORM_INF) == 0.0);
+  CHECK(cv::norm(raw[1].rgb, expected.rgb, cv::NORM_INF) == 0.0);
 }
 
 TEST_CASE("A stalled stage withholds the watchdog and SIGTERM still stops the daemon in time") {
@@ -215,19 +260,7 @@ TEST_CASE("After kill -9 the recording is read back up to its last chunk, marks 
                       dir / "daemon.log");
   // Wait until it measures (the status reports rings), then mark a position and validate
   // commands on the way.
-  wire::ControlRequest status;
-  status.command = wire::Command::Status;
-  const auto deadline = std::chrono::steady_clock::now() + 30s;
-  while (std::chrono::steady_clock::now() < deadline) {
-    std::string reply;
-    std::string error;
-    if (tether::requestControl("ipc://" + (dir / "control").string(),
-                               wire::encodeControlRequest(status), reply, 1s, error)) {
-      const auto decoded = wire::decodeControlReply(reply);
-      if (decoded.status && decoded.status->ringsPublished >= 5) break;
-    }
-    std::this_thread::sleep_for(200ms);
-  }
+  REQUIRE(waitForRings(dir, 5, 120s));
   wire::ControlRequest mark;
   mark.command = wire::Command::Mark;
   mark.label = "manhole, 3";
@@ -274,12 +307,6 @@ TEST_CASE("pipescand --check-config names the key, the valid range and the value
                        dir / "bad.log");
   CHECK(invalid.wait(10s) == 2);
   CHECK(invalid.log().find("pipeline.queue_depth must be 1..128, got 0") != std::string::npos);
-  const auto unsupported = writeConfig(dir, "raw_every_nth = 10\n");  // inside [recorder]
-  ChildProcess refused(builtProgram("src/daemon/pipescand"),
-                       {"--check-config", unsupported.string()}, {}, dir / "unsupported.log");
-  CHECK(refused.wait(10s) == 2);
-  CHECK(refused.log().find("recorder.raw_every_nth = 10: logging raw frame sets is not "
-                           "available") != std::string::npos);
 }
 
 TEST_CASE("The station survives a daemon restart and continues the map after it") {
@@ -297,15 +324,26 @@ TEST_CASE("The station survives a daemon restart and continues the map after it"
     ChildProcess first(builtProgram("src/daemon/pipescand"), daemonArguments,
                        {{"NOTIFY_SOCKET", notify.path()}}, dir / "first.log");
     REQUIRE(notify.waitForField("READY", "1", 30s));
-    std::this_thread::sleep_for(2500ms);
+    REQUIRE(waitForRings(dir, 5, 120s));
     first.signal(SIGTERM);
     REQUIRE(first.wait(5s) == 0);
   }
+  // The second daemon waits for START, sent once the station has seen its first status, so
+  // that none of its 20 rings is lost to the subscription's set-up.
   std::vector<std::string> secondArguments = daemonArguments;
-  secondArguments.insert(secondArguments.end(), {"--set", "source.sim.frames=20"});
+  secondArguments.insert(secondArguments.end(), {"--set", "source.sim.frames=20", "--set",
+                                                 "service.start_scanning=false"});
   ChildProcess second(builtProgram("src/daemon/pipescand"), secondArguments, {},
                       dir / "second.log");
-  REQUIRE(second.wait(60s) == 0);
+  const auto deadline = std::chrono::steady_clock::now() + 60s;
+  while (station.log().find("the daemon restarted") == std::string::npos &&
+         std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(100ms);
+  }
+  wire::ControlRequest start;
+  start.command = wire::Command::Start;
+  CHECK(control(dir, start).ok);
+  REQUIRE(second.wait(120s) == 0);
   const auto stationExit = station.wait(30s);
   INFO(station.log());
   REQUIRE(stationExit == 0);
@@ -330,5 +368,5 @@ TEST_CASE("The station survives a daemon restart and continues the map after it"
     last = distance;
     ++rows;
   }
-  CHECK(rows >= 25);
+  CHECK(rows >= 25);  // at least 5 of the first session, and all 20 of the second
 }

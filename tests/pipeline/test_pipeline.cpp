@@ -20,15 +20,18 @@ using namespace pipescan;
 // Keeps a copy of every ring the pipeline publishes.
 class CollectingSink final : public pipeline::RingSink {
  public:
-  void publishRing(const profile::RingScan& ring, const pipeline::RingTiming& timing) override {
+  void publishRing(const profile::RingScan& ring, const pipeline::RingTiming& timing,
+                   const FrameSet* rawFrame) override {
     rings.push_back(ring);
     timings.push_back(timing);
+    if (rawFrame) rawIndices.push_back(rawFrame->index);
   }
   void tick() override { ++ticks; }
   void finish() override { finished = true; }
 
   std::vector<profile::RingScan> rings;
   std::vector<pipeline::RingTiming> timings;
+  std::vector<std::int64_t> rawIndices;
   int ticks = 0;
   bool finished = false;
 };
@@ -74,6 +77,7 @@ TEST_CASE("The pipeline's threads give exactly the rings of the sequential scan 
   options.scan.rayCount = 2000;
   options.pipeline.stereoWorkers = workers;
   options.pipeline.queueDepth = 2;
+  options.rawEveryNth = 10;
   options.pipeline.framePool = 8;
   {
     pipeline::Pipeline pipe(source, sink, options);
@@ -87,6 +91,7 @@ TEST_CASE("The pipeline's threads give exactly the rings of the sequential scan 
   }
   REQUIRE(sink.finished);
   REQUIRE(sink.rings.size() == kFrames);
+  CHECK(sink.rawIndices == std::vector<std::int64_t>{0, 10, 20});  // every 10th, by index
 
   sim::Simulator simulator(params);
   profile::ScanCore core(simulator.rig(), options.scan);

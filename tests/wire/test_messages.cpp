@@ -4,10 +4,13 @@
 
 #include <string>
 
+#include <opencv2/core.hpp>
+
 #include "pipescan/wire/control.h"
 #include "pipescan/wire/daemon_status.h"
 #include "pipescan/wire/position_mark.h"
 #include "pipescan/wire/protocol.h"
+#include "pipescan/wire/raw_frame_set.h"
 #include "pipescan/wire/wire_error.h"
 #include "wire/pipescan.pb.h"
 #include "wire_test_data.h"
@@ -225,4 +228,42 @@ TEST_CASE("control requests are validated") {
              Catch::Contains("not valid UTF-8"));
   CHECK_THAT(problem(Command::Start, "why").value_or(""), Catch::Contains("START takes no label"));
   CHECK_THAT(problem(Command::Status, "x").value_or(""), Catch::Contains("STATUS takes no label"));
+}
+
+TEST_CASE("a raw frame set round-trips pixel for pixel, and a short image is refused") {
+  pipescan::FrameSet frame;
+  frame.index = 40;
+  frame.timestampNs = 1'333'333'320;
+  frame.encoderCounts = -17;
+  frame.left = cv::Mat(6, 8, CV_8UC1);
+  frame.right = cv::Mat(6, 8, CV_8UC1);
+  frame.rgb = cv::Mat(3, 4, CV_8UC3);
+  cv::randu(frame.left, 0, 256);
+  cv::randu(frame.right, 0, 256);
+  cv::randu(frame.rgb, 0, 256);
+  pipescan::wire::RawFrameEncoder encoder;
+  const std::string payload = encoder.encode(frame, 99);
+  pipescan::FrameSet decoded;
+  std::uint64_t session = 0;
+  pipescan::wire::decodeRawFrameSet(payload, decoded, session);
+  CHECK(session == 99);
+  CHECK(decoded.index == 40);
+  CHECK(decoded.timestampNs == frame.timestampNs);
+  CHECK(decoded.encoderCounts == -17);
+  CHECK(cv::norm(decoded.left, frame.left, cv::NORM_INF) == 0.0);
+  CHECK(cv::norm(decoded.right, frame.right, cv::NORM_INF) == 0.0);
+  CHECK(cv::norm(decoded.rgb, frame.rgb, cv::NORM_INF) == 0.0);
+
+  // No colour image: none comes back.
+  frame.rgb.release();
+  pipescan::wire::decodeRawFrameSet(encoder.encode(frame, 1), decoded, session);
+  CHECK(decoded.rgb.empty());
+
+  // A left image cut short does not decode into a wrong image.
+  pipescan::wire::RawFrameSet message;
+  REQUIRE(message.ParseFromString(encoder.encode(frame, 1)));
+  message.mutable_left()->resize(10);
+  CHECK_THROWS_WITH(
+      pipescan::wire::decodeRawFrameSet(message.SerializeAsString(), decoded, session),
+      Catch::Contains("left image has 10 bytes for 8x6 pixels"));
 }

@@ -35,9 +35,11 @@ struct RingTiming {
 class RingSink {
  public:
   virtual ~RingSink() = default;
-  /// Every measured ring, in capture order. Must not block for long: the fusion stage waits for
-  /// free ring slots when this falls behind.
-  virtual void publishRing(const profile::RingScan& ring, const RingTiming& timing) = 0;
+  /// Every measured ring, in capture order, with the raw frame set it came from when the
+  /// pipeline keeps raw frames (PipelineOptions::rawEveryNth; else null). Must not block for
+  /// long: the fusion stage waits for free ring slots when this falls behind.
+  virtual void publishRing(const profile::RingScan& ring, const RingTiming& timing,
+                           const FrameSet* rawFrame) = 0;
   /// About every PipelineOptions::tickInterval, with or without rings (status, marks, flushing).
   virtual void tick() = 0;
   /// Once, after the last ring, before the publish thread ends (flush and close files).
@@ -73,6 +75,7 @@ struct PipelineSnapshot {
   bool sourceEnded = false;
   bool finished = false;                      ///< Every stage has ended (source end or stop).
   std::uint64_t framesCaptured = 0;           ///< Frame sets the source delivered.
+  std::uint64_t rawFramesSkipped = 0;         ///< Raw sets not kept (both raw slots busy).
   std::optional<geometry::Plane> laserPlane;  ///< As fusion has it now.
   double laserPlaneResidualMm = 0.0;
 };
@@ -84,6 +87,10 @@ struct PipelineOptions {
   config::ThreadsConfig threads;
   std::chrono::milliseconds tickInterval{50};
   bool startMeasuring = true;
+  /// Hand every Nth frame set (by frame index) to the sink with its ring, for the recorder;
+  /// 0: none. Fusion copies it into one of two raw slots; when both are busy it is skipped
+  /// (counted), never waited for.
+  int rawEveryNth = 0;
   /// Called by each stage thread once per item with its name ("capture", "stereo", "fusion",
   /// "publish"): the hook for fault injection in tests of the daemon (may block). Null: none.
   void (*itemHook)(const char* stage, void* context) = nullptr;
@@ -146,6 +153,7 @@ class Pipeline {
   enum class JobKind : std::uint8_t { TrackRight, Triangulate };
   bool takeFreeFrame(std::uint32_t& slot);
   void triangulateShared(std::uint32_t slot);
+  void keepRawFrame(std::uint32_t slot, std::uint32_t ringSlot);
   // Posts `kind` on `slot` to every worker, runs `own` on this thread, waits for the workers.
   template <typename Own>
   void runWorkers(JobKind kind, std::uint32_t slot, Own&& own);
@@ -165,7 +173,12 @@ class Pipeline {
   std::vector<profile::StereoFrame> stereoFrames_;  // one per frame slot
   std::vector<profile::RingScan> rings_;            // ring pool
   std::vector<RingTiming> ringTimings_;             // per ring slot
-  FrameSet scratch_;                                // what capture reads when no slot is free
+  std::vector<std::int32_t> ringRawSlot_;           // per ring slot: its raw frame slot, or -1
+  std::vector<FrameSet> rawFrames_;                 // raw frame sets kept for the sink
+  IndexQueue rawReturn_;                            // publish -> fusion (raw slots done)
+  std::vector<std::uint32_t> freeRaw_;              // fusion's own free list
+  std::atomic<std::uint64_t> rawFramesSkipped_{0};
+  FrameSet scratch_;  // what capture reads when no slot is free
 
   IndexQueue frameQueue_;                  // capture -> stereo
   IndexQueue stereoReturn_;                // stereo -> capture (frames stereo dropped)

@@ -13,6 +13,7 @@
 #include "pipescan/tether/publisher.h"
 #include "pipescan/wire/daemon_status.h"
 #include "pipescan/wire/position_mark.h"
+#include "pipescan/wire/raw_frame_set.h"
 #include "pipescan/wire/ring_codec.h"
 
 namespace pipescan::pipeline {
@@ -55,7 +56,8 @@ class TetherSink final : public RingSink {
   /// The pipeline whose counters go into status; set before the pipeline starts.
   void attach(const Pipeline* pipeline) { pipeline_ = pipeline; }
 
-  void publishRing(const profile::RingScan& ring, const RingTiming& timing) override;
+  void publishRing(const profile::RingScan& ring, const RingTiming& timing,
+                   const FrameSet* rawFrame) override;
   void tick() override;
   void finish() override;
 
@@ -83,6 +85,8 @@ class TetherSink final : public RingSink {
   TetherSinkOptions options_;
   const Pipeline* pipeline_ = nullptr;
   wire::RingEncoder encoder_;
+  wire::RawFrameEncoder rawEncoder_;
+  std::uint16_t framesChannel_ = 0;
   std::uint16_t ringChannel_ = 0;
   std::uint16_t statusChannel_ = 0;
   std::uint16_t markChannel_ = 0;

@@ -10,7 +10,8 @@ namespace pipescan::wire {
 /// rejects another major version and accepts any minor version of its own major (it ignores
 /// fields it does not know). Compatible additions raise the minor, anything else the major.
 inline constexpr std::uint32_t kVersionMajor = 1;
-inline constexpr std::uint32_t kVersionMinor = 1;  // 1.1: Status.nominal_diameter_mm
+inline constexpr std::uint32_t kVersionMinor =
+    2;  // 1.1: Status.nominal_diameter_mm; 1.2: RawFrameSet
 
 /// ZeroMQ PUB topics, the first frame of each multipart [topic][payload] message and the MCAP
 /// channel topics. ZeroMQ subscriptions match by prefix, so no topic is a prefix of another
@@ -18,11 +19,14 @@ inline constexpr std::uint32_t kVersionMinor = 1;  // 1.1: Status.nominal_diamet
 inline constexpr std::string_view kRingTopic = "ring";      ///< RingScan, one per measured frame.
 inline constexpr std::string_view kStatusTopic = "status";  ///< Status, once per status period.
 inline constexpr std::string_view kMarkTopic = "mark";      ///< Mark, one per position mark.
+/// RawFrameSet, every Nth frame set: recorded only, never published on the tether.
+inline constexpr std::string_view kFramesTopic = "frames";
 
 /// Fully qualified protobuf message names, the MCAP schema names of the channels above.
 inline constexpr std::string_view kRingSchemaName = "pipescan.wire.RingScan";
 inline constexpr std::string_view kStatusSchemaName = "pipescan.wire.Status";
 inline constexpr std::string_view kMarkSchemaName = "pipescan.wire.Mark";
+inline constexpr std::string_view kFramesSchemaName = "pipescan.wire.RawFrameSet";
 /// MCAP schema encoding (schema data = FileDescriptorSet) and channel message encoding.
 inline constexpr std::string_view kMcapSchemaEncoding = "protobuf";
 inline constexpr std::string_view kMcapMessageEncoding = "protobuf";
