@@ -4,6 +4,9 @@
 #include <time.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
 
 #include "pipescan/common/input_error.h"
 #include "pipescan/pipeline/thread_placement.h"
@@ -127,7 +130,14 @@ std::vector<std::string> Pipeline::start() {
     threads_.emplace_back([this, body, name, placement, &placed] {
       place(name, placement);
       placed.fetch_add(1);
-      body();
+      try {
+        body();
+      } catch (const std::exception& error) {
+        // A stage that cannot go on leaves the others waiting for it: say which and why, and
+        // end the process (systemd's Restart=on-failure starts a fresh one).
+        std::fprintf(stderr, "pipescand: thread %s failed: %s\n", name.c_str(), error.what());
+        std::abort();
+      }
     });
   };
   spawn([this] { publishLoop(); }, "ps-publish", options_.threads.publish);
