@@ -19,7 +19,7 @@ void requireRange(const std::string& name, double value, double min, double max)
 }  // namespace
 
 int rightRayCount(const ScanCoreOptions& options) {
-  return options.rightRayCount > 0 ? options.rightRayCount : std::min(options.rayCount, 2000);
+  return options.rightRayCount > 0 ? options.rightRayCount : std::min(options.rayCount, 1200);
 }
 
 void validateScanCoreOptions(const ScanCoreOptions& options) {

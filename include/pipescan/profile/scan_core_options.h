@@ -24,8 +24,10 @@ enum class AxisSource {
 struct ScanCoreOptions {
   int rayCount = 3000;  ///< Rays (points) per revolution, 1000..12000.
   /// Rays cast in the right image, whose stripe only serves as the polyline the left rows are
-  /// matched against: 0 means min(rayCount, 2000), spacing ~0.9 px on the ring, dense enough
-  /// that interpolating between its points costs no accuracy.
+  /// matched against: 0 means min(rayCount, 1200), spacing ~1.5 px on a 290 px ring, where a
+  /// chord departs from the arc by 0.001 px: interpolating between its points costs no
+  /// accuracy (the accuracy tests gave the same figures with 2000), and 800 fewer rays cut
+  /// 10 % of the instructions at 3000 points.
   int rightRayCount = 0;
   int planePointsPerFrame = 1500;  ///< Stereo points per frame fed to the plane estimate.
   vision::RingTrackerOptions tracker;
