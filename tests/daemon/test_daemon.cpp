@@ -368,5 +368,9 @@ TEST_CASE("The station survives a daemon restart and continues the map after it"
     last = distance;
     ++rows;
   }
-  CHECK(rows >= 25);  // at least 5 of the first session, and all 20 of the second
+  // All 20 of the second session (it waited for START) and some of the first: the first
+  // session's earliest rings may go out before the station's subscription is live (they are
+  // counted as lost, not missing from the count).
+  CHECK(rows >= 21);
+  CHECK(station.log().find(std::to_string(rows) + " rings") != std::string::npos);
 }
