@@ -29,7 +29,7 @@ struct ScanCoreOptions {
   /// accuracy (the accuracy tests gave the same figures with 2000), and 800 fewer rays cut
   /// 10 % of the instructions at 3000 points.
   int rightRayCount = 0;
-  int planePointsPerFrame = 1500;  ///< Stereo points per frame fed to the plane estimate.
+  int planePointsPerFrame = 800;  ///< Stereo points per frame fed to the plane estimate.
   vision::RingTrackerOptions tracker;
   vision::StereoMatchOptions stereo;
   vision::PlaneEstimatorOptions plane;
