@@ -237,18 +237,25 @@ void Pipeline::captureLoop() {
     if (!realTime) {
       // Stereo keeps consuming until capture is done, so this ends (also on stop).
       while (!frameQueue_.push(slot)) std::this_thread::sleep_for(std::chrono::microseconds(200));
-    } else if (pending != kNone) {
-      // Still no room since the last frame: the held frame is now the oldest not queued.
-      freeFrames_.push_back(pending);
-      captureCounters_.dropped.fetch_add(1, std::memory_order_relaxed);
-      pending = slot;
-    } else if (!frameQueue_.push(slot)) {
-      if (dropOldest) {
-        pending = slot;
-        skipOldest_.store(true, std::memory_order_release);
-      } else {
-        freeFrames_.push_back(slot);
+    } else {
+      // Stereo may have made room while the source was read: the held frame goes first.
+      if (pending != kNone && frameQueue_.push(pending)) {
+        pending = kNone;
+        skipOldest_.store(false, std::memory_order_release);
+      }
+      if (pending != kNone) {
+        // Still no room: the held frame is now the oldest not queued.
+        freeFrames_.push_back(pending);
         captureCounters_.dropped.fetch_add(1, std::memory_order_relaxed);
+        pending = slot;
+      } else if (!frameQueue_.push(slot)) {
+        if (dropOldest) {
+          pending = slot;
+          skipOldest_.store(true, std::memory_order_release);
+        } else {
+          freeFrames_.push_back(slot);
+          captureCounters_.dropped.fetch_add(1, std::memory_order_relaxed);
+        }
       }
     }
     finishItem(captureCounters_, startNs);
