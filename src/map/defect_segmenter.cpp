@@ -31,10 +31,10 @@ bool clockTouches(const Defect& a, const Defect& b, double gapDeg) {
 
 // The smallest clockwise extent covering both a and b (which touch).
 void unionClock(const Defect& a, const Defect& b, double& from, double& extent) {
-  const double fromA = std::max(a.clockExtentDeg(), clockwise(a.clockFromDeg, b.clockFromDeg) +
-                                                        b.clockExtentDeg());
-  const double fromB = std::max(b.clockExtentDeg(), clockwise(b.clockFromDeg, a.clockFromDeg) +
-                                                        a.clockExtentDeg());
+  const double fromA =
+      std::max(a.clockExtentDeg(), clockwise(a.clockFromDeg, b.clockFromDeg) + b.clockExtentDeg());
+  const double fromB =
+      std::max(b.clockExtentDeg(), clockwise(b.clockFromDeg, a.clockFromDeg) + a.clockExtentDeg());
   if (fromA <= fromB) {
     from = a.clockFromDeg;
     extent = fromA;

@@ -67,7 +67,8 @@ class ByteWriter {
     u32(static_cast<std::uint32_t>(data.size()));
     bytes(data);
   }
-  /// Opcode and a placeholder content length; returns the position to pass to endRecord().
+  /// Writes the opcode and reserves the 8-byte content length (zero until endRecord() writes the
+  /// real one, once the content is known); returns the position to pass to endRecord().
   std::size_t beginRecord(Op op) {
     u8(static_cast<std::uint8_t>(op));
     const std::size_t lengthAt = out_.size();

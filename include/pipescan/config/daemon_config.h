@@ -27,8 +27,8 @@ struct SimSourceConfig {
   double fps = 30.0;        ///< fps: 1..1000 (used when paced).
   std::int64_t frames = 0;  ///< frames: stop after this many; 0 = the scenario's length.
   int renderThreads = 1;  ///< render_threads: threads rendering frames ahead, 1..8 (~150 MB each).
-  int prerender = 0;  ///< prerender: render this many frames at start and cycle them (benches,
-                      ///< free-running above the renderer's speed); 0 = render live. 0..4096.
+  int prerender = 0;      ///< prerender: render this many frames at start and cycle them (benches,
+                          ///< free-running above the renderer's speed); 0 = render live. 0..4096.
 
   bool operator==(const SimSourceConfig&) const = default;
 };
