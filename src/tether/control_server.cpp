@@ -3,6 +3,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "poll_items.h"
+
 namespace pipescan::tether {
 
 ControlServer::ControlServer(const std::string& endpoint, Handler handler)
@@ -21,7 +23,7 @@ bool ControlServer::poll(int timeoutMs, int extraFd) {
   std::vector<zmq::pollitem_t> items;
   items.push_back({socket_.handle(), 0, ZMQ_POLLIN, 0});
   if (extraFd >= 0) items.push_back({nullptr, extraFd, ZMQ_POLLIN, 0});
-  zmq::poll(items.data(), items.size(), std::chrono::milliseconds(timeoutMs));
+  pollItems(items.data(), items.size(), std::chrono::milliseconds(timeoutMs));
   if (items[0].revents & ZMQ_POLLIN) {
     zmq::message_t request;
     if (socket_.recv(request, zmq::recv_flags::dontwait)) {

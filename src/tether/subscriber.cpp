@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "poll_items.h"
+
 namespace pipescan::tether {
 
 Subscriber::Subscriber(const std::string& endpoint, int receiveHighWaterMark)
@@ -21,7 +23,7 @@ Subscriber::Subscriber(const std::string& endpoint, int receiveHighWaterMark)
 
 bool Subscriber::receive(TetherMessage& message, std::chrono::milliseconds timeout) {
   zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
-  zmq::poll(&item, 1, timeout);
+  pollItems(&item, 1, timeout);
   if (!(item.revents & ZMQ_POLLIN)) return false;
   zmq::message_t topic;
   if (!socket_.recv(topic, zmq::recv_flags::dontwait)) return false;
@@ -30,10 +32,11 @@ bool Subscriber::receive(TetherMessage& message, std::chrono::milliseconds timeo
     message.payload.rebuild(0);
     return true;
   }
-  if (!socket_.recv(message.payload, zmq::recv_flags::none)) return false;
+  // A multipart message arrives whole: once its first part is here, so are the others.
+  if (!socket_.recv(message.payload, zmq::recv_flags::dontwait)) return false;
   while (socket_.get(zmq::sockopt::rcvmore)) {
     zmq::message_t extra;
-    if (!socket_.recv(extra, zmq::recv_flags::none)) break;
+    if (!socket_.recv(extra, zmq::recv_flags::dontwait)) break;
   }
   return true;
 }
@@ -51,7 +54,7 @@ bool requestControl(const std::string& endpoint, const std::string& request, std
   }
   socket.send(zmq::buffer(request), zmq::send_flags::none);
   zmq::pollitem_t item{socket.handle(), 0, ZMQ_POLLIN, 0};
-  zmq::poll(&item, 1, timeout);
+  pollItems(&item, 1, timeout);
   if (!(item.revents & ZMQ_POLLIN)) {
     error = "no reply from '" + endpoint + "' within " + std::to_string(timeout.count()) +
             " ms (is pipescand running? is tether.control_endpoint right?)";

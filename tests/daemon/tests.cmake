@@ -2,4 +2,5 @@
 list(APPEND PIPESCAN_MODULE_TESTS
   ${CMAKE_CURRENT_LIST_DIR}/child_process.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_daemon.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/test_station.cpp
 )
