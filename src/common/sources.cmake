@@ -1,2 +1,6 @@
-# common: vocabulary types shared by every module (header-only for now).
-list(APPEND PIPESCAN_CORE_SOURCES)
+# common: vocabulary types shared by every module, and the text helpers every writer and decoder
+# uses (finite_number: the one number formatter of our text files; utf8_text: UTF-8 checks).
+list(APPEND PIPESCAN_CORE_SOURCES
+  ${CMAKE_CURRENT_LIST_DIR}/finite_number.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/utf8_text.cpp
+)
