@@ -3,9 +3,15 @@
 #include <cmath>
 #include <cstdio>
 
-#include "plot_drawing.h"
+#include "pipescan/common/utf8_text.h"
 
 namespace pipescan::report {
+
+namespace {
+
+const char* const kUnknownText = "\u2013";  // "–", UTF-8
+
+}  // namespace
 
 std::string base64(std::string_view bytes) {
   static constexpr char kAlphabet[] =
@@ -36,7 +42,10 @@ std::string base64(std::string_view bytes) {
   return out;
 }
 
-std::string htmlEscape(std::string_view text) {
+std::string htmlEscape(std::string_view rawText) {
+  // Bytes that are not UTF-8 become U+FFFD and control characters (NUL, ESC, ...) other than
+  // tab and line breaks are dropped: HTML allows neither, and report.html must stay UTF-8.
+  const std::string text = wellFormedUtf8(rawText);
   std::string out;
   out.reserve(text.size());
   for (const char c : text) {
@@ -56,7 +65,13 @@ std::string htmlEscape(std::string_view text) {
       case '\'':
         out += "&#39;";
         break;
+      case '\t':
+      case '\n':
+      case '\r':
+        out += c;
+        break;
       default:
+        if (static_cast<unsigned char>(c) < 0x20 || c == '\x7f') break;
         out += c;
     }
   }
@@ -64,8 +79,9 @@ std::string htmlEscape(std::string_view text) {
 }
 
 std::string clockText(double clockDeg) {
-  // 360 deg = 12 h = 720 min.
-  long minutes = std::lround(clockDeg * 2.0) % 720;
+  if (!std::isfinite(clockDeg)) return kUnknownText;
+  // 360 deg = 12 h = 720 min; fmod first so that lround gets a number it can represent.
+  long minutes = std::lround(std::fmod(clockDeg, 360.0) * 2.0) % 720;
   if (minutes < 0) minutes += 720;
   long hours = minutes / 60;
   if (hours == 0) hours = 12;
@@ -76,10 +92,32 @@ std::string clockText(double clockDeg) {
 
 namespace {
 
-std::string value(const std::optional<double>& number, int decimals, const char* unit) {
-  if (!number) return "&ndash;";
-  return detail::fixedText(*number, decimals) + (unit[0] != '\0' ? "&nbsp;" : "") + unit;
-}
+// The page's numbers: through the one formatter; one that cannot be written shows as "–" and
+// is named once as "report.html <what>".
+class HtmlNumbers {
+ public:
+  explicit HtmlNumbers(NumberWarnings& warnings) : warnings_(warnings) {}
+  std::string operator()(const char* what, double number, int decimals) {
+    std::string text;
+    if (appendFiniteNumber(text, number, decimals)) return text;
+    warnings_.report(std::string("report.html ") + what, number, "\"-\"");
+    return "&ndash;";
+  }
+  // With its unit; an unknown figure (nullopt) is "–" without a warning.
+  std::string operator()(const char* what, const std::optional<double>& number, int decimals,
+                         const char* unit) {
+    if (!number) return "&ndash;";
+    std::string text;
+    if (!appendFiniteNumber(text, *number, decimals)) {
+      warnings_.report(std::string("report.html ") + what, *number, "\"-\"");
+      return "&ndash;";
+    }
+    return text + (unit[0] != '\0' ? "&nbsp;" : "") + unit;
+  }
+
+ private:
+  NumberWarnings& warnings_;
+};
 
 void row(std::string& out, const std::string& label, const std::string& content) {
   out += "<tr><th scope=\"row\">" + label + "</th><td>" + content + "</td></tr>\n";
@@ -132,8 +170,16 @@ constexpr const char* kStyle = R"(
 
 }  // namespace
 
-std::string reportHtml(const std::string& title, const RunSummary& s,
+std::string reportHtml(const std::string& title, const RunSummary& summary,
                        const std::vector<map::Defect>& defects, const ReportImages& images) {
+  NumberWarnings warnings;
+  return reportHtml(title, summary, defects, images, warnings);
+}
+
+std::string reportHtml(const std::string& title, const RunSummary& s,
+                       const std::vector<map::Defect>& defects, const ReportImages& images,
+                       NumberWarnings& warnings) {
+  HtmlNumbers value(warnings);
   std::string out;
   out += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
   out += "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n";
@@ -153,22 +199,26 @@ std::string reportHtml(const std::string& title, const RunSummary& s,
   out += "<section>\n<h2>Summary</h2>\n<div class=\"columns\">\n<table class=\"summary\">\n";
   const std::optional<double> lengthM =
       s.lengthMm() ? std::optional<double>(*s.lengthMm() / 1000.0) : std::nullopt;
-  row(out, "Length scanned", value(lengthM, 3, "m"));
-  row(out, "Nominal diameter", value(s.nominalDiameterMm, 1, "mm"));
-  row(out, "Mean diameter", value(s.meanDiameterMm, 2, "mm"));
+  row(out, "Length scanned", value("length scanned", lengthM, 3, "m"));
+  row(out, "Nominal diameter", value("nominal diameter", s.nominalDiameterMm, 1, "mm"));
+  row(out, "Mean diameter", value("mean diameter", s.meanDiameterMm, 2, "mm"));
   row(out, "Min / max diameter",
-      value(s.minDiameterMm, 2, "mm") + " / " + value(s.maxDiameterMm, 2, "mm"));
+      value("min diameter", s.minDiameterMm, 2, "mm") + " / " +
+          value("max diameter", s.maxDiameterMm, 2, "mm"));
   row(out, "Max / mean ovality",
-      value(s.maxOvalityPct, 2, "%") + " / " + value(s.meanOvalityPct, 2, "%"));
-  row(out, "Min cross-section area", value(s.minAreaMm2, 0, "mm&sup2;"));
+      value("max ovality", s.maxOvalityPct, 2, "%") + " / " +
+          value("mean ovality", s.meanOvalityPct, 2, "%"));
+  row(out, "Min cross-section area", value("min cross-section area", s.minAreaMm2, 0, "mm&sup2;"));
   row(out, "Capacity loss max / mean",
-      value(s.maxCapacityLossPct, 2, "%") + " / " + value(s.meanCapacityLossPct, 2, "%"));
+      value("max capacity loss", s.maxCapacityLossPct, 2, "%") + " / " +
+          value("mean capacity loss", s.meanCapacityLossPct, 2, "%"));
   row(out, "Defects",
       std::to_string(s.defects) + " (" + std::to_string(s.cavities) + " cavities, " +
           std::to_string(s.protrusions) + " protrusions)");
-  row(out, "Deepest cavity", value(s.deepestCavityMm, 1, "mm"));
+  row(out, "Deepest cavity", value("deepest cavity", s.deepestCavityMm, 1, "mm"));
   row(out, "Largest protrusion",
-      value(s.largestProtrusionMm ? std::optional<double>(-*s.largestProtrusionMm) : std::nullopt,
+      value("largest protrusion",
+            s.largestProtrusionMm ? std::optional<double>(-*s.largestProtrusionMm) : std::nullopt,
             1, "mm"));
   out += "</table>\n<table class=\"summary\">\n";
   row(out, "Frames",
@@ -176,23 +226,25 @@ std::string reportHtml(const std::string& title, const RunSummary& s,
           (s.stats.framesDropped > 0 ? " (" + std::to_string(s.stats.framesDropped) + " dropped)"
                                      : ""));
   row(out, "Valid rings", std::to_string(s.validRings) + " of " + std::to_string(s.rings));
-  row(out, "Mean coverage", value(s.meanCoveragePct, 1, "%"));
-  row(out, "Processing rate", value(std::optional<double>(s.stats.fps), 1, "fps"));
-  row(out, "Processing time", value(std::optional<double>(s.stats.wallTimeS), 1, "s"));
+  row(out, "Mean coverage", value("mean coverage", s.meanCoveragePct, 1, "%"));
+  row(out, "Processing rate",
+      value("processing rate", std::optional<double>(s.stats.fps), 1, "fps"));
+  row(out, "Processing time",
+      value("processing time", std::optional<double>(s.stats.wallTimeS), 1, "s"));
   row(out, "Defect threshold",
-      detail::fixedText(s.thresholdMm, 2) + "&nbsp;mm (extent " +
-          detail::fixedText(s.extentThresholdMm, 2) + "&nbsp;mm, min " +
-          detail::fixedText(s.minAreaMm2Threshold, 0) + "&nbsp;mm&sup2;)");
+      value("defect threshold", s.thresholdMm, 2) + "&nbsp;mm (extent " +
+          value("extent threshold", s.extentThresholdMm, 2) + "&nbsp;mm, min " +
+          value("min defect area", s.minAreaMm2Threshold, 0) + "&nbsp;mm&sup2;)");
   row(out, "Map grid",
-      detail::fixedText(s.clockBinDeg, 2) + "&deg; &times; " + detail::fixedText(s.rowMm, 2) +
-          "&nbsp;mm");
+      value("map grid clock bin", s.clockBinDeg, 2) + "&deg; &times; " +
+          value("map grid row", s.rowMm, 2) + "&nbsp;mm");
   out += "</table>\n</div>\n</section>\n";
 
   // Defect table.
   out += "<section>\n<h2>Defects</h2>\n";
   if (defects.empty()) {
     out += "<p>No defect found: no region of the wall departs from its fitted shape by " +
-           detail::fixedText(s.thresholdMm, 1) + "&nbsp;mm or more.</p>\n";
+           value("defect threshold", s.thresholdMm, 1) + "&nbsp;mm or more.</p>\n";
   } else {
     out +=
         "<table class=\"defects\">\n<thead><tr><th>#</th><th>Distance (m)</th>"
@@ -201,17 +253,17 @@ std::string reportHtml(const std::string& title, const RunSummary& s,
     for (const map::Defect& d : defects) {
       const bool cavity = d.kind == map::DefectKind::Cavity;
       out += "<tr><td class=\"number\">" + std::to_string(d.id) + "</td>";
-      out += "<td class=\"number\">" + detail::fixedText(d.startMm / 1000.0, 3) + " &ndash; " +
-             detail::fixedText(d.endMm / 1000.0, 3) + "</td>";
+      out += "<td class=\"number\">" + value("defect start", d.startMm / 1000.0, 3) + " &ndash; " +
+             value("defect end", d.endMm / 1000.0, 3) + "</td>";
       out += "<td>" + clockText(d.clockFromDeg) + " &ndash; " + clockText(d.clockToDeg) +
              " <small>(peak " + clockText(d.peakClockDeg) + ")</small></td>";
       out += std::string("<td class=\"") +
              (cavity ? "cavity\">cavity" : "protrusion\">protrusion") + "</td>";
       // Depth: how far the wall departs, as a positive number; the kind says which way.
-      out += "<td class=\"number\">" + detail::fixedText(std::abs(d.peakMm), 1) + "</td>";
-      out += "<td class=\"number\">" + detail::fixedText(d.lengthMm(), 0) + " &times; " +
-             detail::fixedText(d.widthMm, 0) + "</td>";
-      out += "<td class=\"number\">" + detail::fixedText(d.areaMm2, 0) + "</td></tr>\n";
+      out += "<td class=\"number\">" + value("defect depth", std::abs(d.peakMm), 1) + "</td>";
+      out += "<td class=\"number\">" + value("defect length", d.lengthMm(), 0) + " &times; " +
+             value("defect width", d.widthMm, 0) + "</td>";
+      out += "<td class=\"number\">" + value("defect area", d.areaMm2, 0) + "</td></tr>\n";
     }
     out += "</tbody>\n</table>\n";
     out +=

@@ -56,7 +56,8 @@ void drawUnrolledAxes(cv::Mat& image, const UnrolledLayout& layout, const std::s
   const double stepM = detail::niceStep(spanMm / 1000.0, std::max(2, plot.height / 70));
   const int decimals = detail::decimalsFor(stepM);
   const double firstM = std::ceil(layout.startMm / 1000.0 / stepM - 1e-9) * stepM;
-  for (double m = firstM; m <= layout.endMm / 1000.0 + 1e-9; m += stepM) {
+  const double lastM = layout.endMm / 1000.0 + 1e-9;
+  for (double m = firstM; detail::drawableTicks(firstM, lastM, stepM) && m <= lastM; m += stepM) {
     const int y = static_cast<int>(std::lround(layout.pixelOf(0.0, m * 1000.0).y));
     cv::line(image, {plot.x - 6, y}, {plot.x, y}, detail::kInk, 1);
     detail::drawText(image, detail::fixedText(m, decimals), {plot.x - 10, y}, 0.52, detail::kInk,
@@ -109,6 +110,8 @@ UnrolledLayout unrolledLayout(const map::MapOverview& overview, const MapImageOp
 }
 
 cv::Vec3b deviationColour(double deviationMm, double rangeMm) {
+  // A NaN would index the palette with garbage; show it as no data.
+  if (std::isnan(deviationMm) || !(rangeMm > 0.0)) return detail::kNoDataGrey;
   const double t = std::clamp((deviationMm / rangeMm + 1.0) * 0.5, 0.0, 1.0) * 10.0;
   const int index = std::min(static_cast<int>(t), 9);
   const double f = t - index;
@@ -130,7 +133,8 @@ double heatmapRangeMm(const map::MapOverview& overview, double thresholdMm,
                      static_cast<std::size_t>(overview.clockBins()));
   for (int r = 0; r < overview.rows(); ++r) {
     for (int c = 0; c < overview.clockBins(); ++c) {
-      if (const auto value = overview.deviationMm(r, c)) magnitudes.push_back(std::abs(*value));
+      const auto value = overview.deviationMm(r, c);
+      if (value && std::isfinite(*value)) magnitudes.push_back(std::abs(*value));
     }
   }
   double range = 2.0 * thresholdMm;
@@ -201,7 +205,9 @@ cv::Mat renderHeatmap(const map::MapOverview& overview, const std::vector<map::D
   cv::rectangle(image, cv::Rect(barX, barY, kBarWidth, barHeight), detail::kInk, 1);
   const double tickStep = detail::niceStep(2.0 * range, 6);
   const int tickDecimals = std::max(1, detail::decimalsFor(tickStep));
-  for (double value = -std::floor(range / tickStep) * tickStep; value <= range + 1e-9;
+  const double firstTick = -std::floor(range / tickStep) * tickStep;
+  for (double value = firstTick;
+       detail::drawableTicks(firstTick, range, tickStep) && value <= range + 1e-9;
        value += tickStep) {
     const int y =
         barY + static_cast<int>(std::lround((range - value) / (2.0 * range) * (barHeight - 1)));

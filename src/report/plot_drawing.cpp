@@ -1,6 +1,5 @@
 #include "plot_drawing.h"
 
-#include <charconv>
 #include <cmath>
 
 #include <opencv2/imgproc.hpp>
@@ -25,12 +24,15 @@ int decimalsFor(double step) {
 }
 
 std::string fixedText(double value, int decimals) {
-  char buffer[64];
-  const auto result =
-      std::to_chars(buffer, buffer + sizeof(buffer), value, std::chars_format::fixed, decimals);
-  std::string text(buffer, result.ptr);
-  if (text.front() == '-' && text.find_first_not_of("-0.") == std::string::npos) text.erase(0, 1);
-  return text;
+  return finiteNumberText(value, decimals).value_or("n/a");
+}
+
+bool drawableTicks(double lo, double hi, double step) {
+  if (!std::isfinite(lo) || !std::isfinite(hi) || !std::isfinite(step) || !(step > 0.0)) {
+    return false;
+  }
+  const double count = (hi - lo) / step;
+  return std::isfinite(count) && count <= kMaxTicks && lo + step != lo && hi + step != hi;
 }
 
 void drawText(cv::Mat& image, const std::string& text, cv::Point anchor, double scale,

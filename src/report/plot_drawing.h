@@ -2,6 +2,8 @@
 
 #include <string>
 
+#include "pipescan/common/finite_number.h"
+
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -19,8 +21,16 @@ inline constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
 double niceStep(double range, int targetTicks);
 /// Decimals needed to print multiples of `step` exactly enough (0..4).
 int decimalsFor(double step);
-/// Fixed-point text, locale-independent, without "-0".
+/// A picture's number label: appendFiniteNumber's text (locale-independent, no "-0", scientific
+/// from 1e15 on), or "n/a" for NaN and infinities (the pictures' Hershey font has no dash).
 std::string fixedText(double value, int decimals);
+
+/// The most ticks an axis draws.
+inline constexpr int kMaxTicks = 100;
+/// True when ticks every `step` from `lo` to `hi` can be drawn: all finite, step > 0, at most
+/// kMaxTicks of them, and adding a step moves the value (a range of 1e300 +- 1 does not).
+/// Guards the tick loops against values that would never end them.
+bool drawableTicks(double lo, double hi, double step);
 
 enum class Align { Left, Centre, Right };
 /// Draws `text` with its vertical middle at `anchor.y` and aligned to `anchor.x`.

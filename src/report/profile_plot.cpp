@@ -53,7 +53,8 @@ Axis niceRange(double lo, double hi, double minSpan, int ticks, double& step) {
 void drawYAxis(cv::Mat& image, const Axis& y, double step, int left, int right,
                const std::string& label) {
   const int decimals = detail::decimalsFor(step);
-  for (double value = y.lo; value <= y.hi + 1e-9 * step; value += step) {
+  for (double value = y.lo; detail::drawableTicks(y.lo, y.hi, step) && value <= y.hi + 1e-9 * step;
+       value += step) {
     const int py = y.toPixel(value);
     cv::line(image, {left, py}, {right, py}, detail::kGridGrey, 1);
     cv::line(image, {left - 5, py}, {left, py}, detail::kInk, 1);
@@ -65,7 +66,9 @@ void drawYAxis(cv::Mat& image, const Axis& y, double step, int left, int right,
 
 void drawXAxis(cv::Mat& image, const Axis& x, double stepM, int top, int bottom, bool labels) {
   const int decimals = detail::decimalsFor(stepM);
-  for (double m = std::ceil(x.lo / stepM - 1e-9) * stepM; m <= x.hi + 1e-9 * stepM; m += stepM) {
+  const double first = std::ceil(x.lo / stepM - 1e-9) * stepM;
+  for (double m = first; detail::drawableTicks(first, x.hi, stepM) && m <= x.hi + 1e-9 * stepM;
+       m += stepM) {
     const int px = x.toPixel(m);
     cv::line(image, {px, top}, {px, bottom}, detail::kGridGrey, 1);
     cv::line(image, {px, bottom}, {px, bottom + 5}, detail::kInk, 1);

@@ -1,14 +1,17 @@
 #include "pipescan/report/run_summary.h"
 
-#include <charconv>
-#include <cmath>
 #include <cstdio>
+#include <utility>
+
+#include "pipescan/common/utf8_text.h"
 
 namespace pipescan::report {
 
 namespace {
 
-std::string quoted(const std::string& text) {
+// A JSON string of `text`; bytes that are not UTF-8 become U+FFFD, so the file stays UTF-8.
+std::string quoted(const std::string& rawText) {
+  const std::string text = wellFormedUtf8(rawText);
   std::string out = "\"";
   for (const char character : text) {
     const auto code = static_cast<unsigned char>(character);
@@ -42,23 +45,15 @@ std::string quoted(const std::string& text) {
   return out;
 }
 
-std::string number(double value, int decimals) {
-  if (!std::isfinite(value)) return "null";
-  char buffer[64];
-  const auto result =
-      std::to_chars(buffer, buffer + sizeof(buffer), value, std::chars_format::fixed, decimals);
-  std::string text(buffer, result.ptr);
-  if (text.front() == '-' && text.find_first_not_of("-0.") == std::string::npos) text.erase(0, 1);
-  return text;
-}
-
-std::string number(const std::optional<double>& value, int decimals) {
-  return value ? number(*value, decimals) : "null";
-}
-
+// One JSON object's members, written in call order. Numbers go through the one formatter
+// (common/finite_number.h); one that cannot be written becomes null and is named once in
+// `warnings` as "summary.json <path>".
 class ObjectWriter {
  public:
-  explicit ObjectWriter(std::string& out, int indent) : out_(out), indent_(indent) { out_ += "{"; }
+  ObjectWriter(std::string& out, int indent, NumberWarnings& warnings, std::string path)
+      : out_(out), indent_(indent), warnings_(warnings), path_(std::move(path)) {
+    out_ += "{";
+  }
   void field(const char* key, const std::string& jsonValue) {
     out_ += first_ ? "\n" : ",\n";
     first_ = false;
@@ -67,6 +62,22 @@ class ObjectWriter {
     out_ += key;
     out_ += "\": ";
     out_ += jsonValue;
+  }
+  void number(const char* key, double value, int decimals) {
+    std::string text;
+    if (!appendFiniteNumber(text, value, decimals)) {
+      warnings_.report("summary.json " + path_ + key, value, "null");
+      text = "null";
+    }
+    field(key, text);
+  }
+  /// An unknown figure (nullopt) is null without a warning: nothing went wrong.
+  void number(const char* key, const std::optional<double>& value, int decimals) {
+    if (value) {
+      number(key, *value, decimals);
+    } else {
+      field(key, "null");
+    }
   }
   void close() {
     out_ += '\n';
@@ -77,14 +88,21 @@ class ObjectWriter {
  private:
   std::string& out_;
   int indent_;
+  NumberWarnings& warnings_;
+  std::string path_;
   bool first_ = true;
 };
 
 }  // namespace
 
-std::string summaryJson(const RunSummary& s) {
+std::string summaryJson(const RunSummary& summary) {
+  NumberWarnings warnings;
+  return summaryJson(summary, warnings);
+}
+
+std::string summaryJson(const RunSummary& s, NumberWarnings& warnings) {
   std::string out;
-  ObjectWriter root(out, 0);
+  ObjectWriter root(out, 0, warnings, "");
   root.field("format_version", "1");
   root.field("complete", s.complete ? "true" : "false");
   root.field("source", quoted(s.stats.source));
@@ -93,40 +111,40 @@ std::string summaryJson(const RunSummary& s) {
   root.field("frames_dropped", std::to_string(s.stats.framesDropped));
   root.field("rings", std::to_string(s.rings));
   root.field("valid_rings", std::to_string(s.validRings));
-  root.field("fps", number(s.stats.fps, 2));
-  root.field("wall_time_s", number(s.stats.wallTimeS, 3));
-  root.field("start_distance_mm", number(s.startDistanceMm, 3));
-  root.field("end_distance_mm", number(s.endDistanceMm, 3));
-  root.field("length_mm", number(s.lengthMm(), 3));
-  root.field("nominal_diameter_mm", number(s.nominalDiameterMm, 3));
-  root.field("mean_diameter_mm", number(s.meanDiameterMm, 3));
-  root.field("min_diameter_mm", number(s.minDiameterMm, 3));
-  root.field("max_diameter_mm", number(s.maxDiameterMm, 3));
-  root.field("max_ovality_pct", number(s.maxOvalityPct, 3));
-  root.field("mean_ovality_pct", number(s.meanOvalityPct, 3));
-  root.field("mean_coverage_pct", number(s.meanCoveragePct, 2));
-  root.field("min_area_mm2", number(s.minAreaMm2, 1));
-  root.field("mean_area_mm2", number(s.meanAreaMm2, 1));
-  root.field("max_capacity_loss_pct", number(s.maxCapacityLossPct, 3));
-  root.field("mean_capacity_loss_pct", number(s.meanCapacityLossPct, 3));
+  root.number("fps", s.stats.fps, 2);
+  root.number("wall_time_s", s.stats.wallTimeS, 3);
+  root.number("start_distance_mm", s.startDistanceMm, 3);
+  root.number("end_distance_mm", s.endDistanceMm, 3);
+  root.number("length_mm", s.lengthMm(), 3);
+  root.number("nominal_diameter_mm", s.nominalDiameterMm, 3);
+  root.number("mean_diameter_mm", s.meanDiameterMm, 3);
+  root.number("min_diameter_mm", s.minDiameterMm, 3);
+  root.number("max_diameter_mm", s.maxDiameterMm, 3);
+  root.number("max_ovality_pct", s.maxOvalityPct, 3);
+  root.number("mean_ovality_pct", s.meanOvalityPct, 3);
+  root.number("mean_coverage_pct", s.meanCoveragePct, 2);
+  root.number("min_area_mm2", s.minAreaMm2, 1);
+  root.number("mean_area_mm2", s.meanAreaMm2, 1);
+  root.number("max_capacity_loss_pct", s.maxCapacityLossPct, 3);
+  root.number("mean_capacity_loss_pct", s.meanCapacityLossPct, 3);
   root.field("defects", std::to_string(s.defects));
   root.field("cavities", std::to_string(s.cavities));
   root.field("protrusions", std::to_string(s.protrusions));
-  root.field("deepest_cavity_mm", number(s.deepestCavityMm, 2));
-  root.field("largest_protrusion_mm", number(s.largestProtrusionMm, 2));
+  root.number("deepest_cavity_mm", s.deepestCavityMm, 2);
+  root.number("largest_protrusion_mm", s.largestProtrusionMm, 2);
   root.field("defects_dropped", std::to_string(s.defectsDropped));
   std::string segmentation;
-  ObjectWriter grid(segmentation, 2);
-  grid.field("clock_bin_deg", number(s.clockBinDeg, 3));
-  grid.field("row_mm", number(s.rowMm, 3));
-  grid.field("threshold_mm", number(s.thresholdMm, 3));
-  grid.field("extent_threshold_mm", number(s.extentThresholdMm, 3));
-  grid.field("min_area_mm2", number(s.minAreaMm2Threshold, 3));
+  ObjectWriter grid(segmentation, 2, warnings, "segmentation.");
+  grid.number("clock_bin_deg", s.clockBinDeg, 3);
+  grid.number("row_mm", s.rowMm, 3);
+  grid.number("threshold_mm", s.thresholdMm, 3);
+  grid.number("extent_threshold_mm", s.extentThresholdMm, 3);
+  grid.number("min_area_mm2", s.minAreaMm2Threshold, 3);
   grid.field("shape_harmonics", std::to_string(s.shapeHarmonics));
   grid.field("points_binned", std::to_string(s.pointsBinned));
   grid.field("spikes_rejected", std::to_string(s.spikesRejected));
   grid.field("points_late", std::to_string(s.pointsLate));
-  grid.field("min_point_quality", number(s.minPointQuality, 2));
+  grid.number("min_point_quality", s.minPointQuality, 2);
   grid.field("points_low_quality", std::to_string(s.pointsLowQuality));
   grid.close();
   root.field("segmentation", segmentation);

@@ -83,7 +83,7 @@ ScanOutput::~ScanOutput() {
 void ScanOutput::addRing(const profile::RingScan& ring) {
   if (finished_) return;
   row_.clear();
-  appendProfileCsvRow(row_, ring);
+  appendProfileCsvRow(row_, ring, warnings_);
   profiles_.write(row_.data(), static_cast<std::streamsize>(row_.size()));
   if (!profiles_)
     throw std::runtime_error("cannot write " + profilesScratch_.string() + " (disk full?)");
@@ -122,7 +122,7 @@ void ScanOutput::writeAll(const map::DeviationMap& map, const RunStats& stats, b
   if (!profiles_) throw std::runtime_error("cannot flush " + profilesScratch_.string());
   copyFileAtomically(profilesScratch_, directory_ / kProfilesFile);
   const std::vector<map::Defect>& defects = map.defects();
-  writeFileAtomically(directory_ / kDefectsFile, defectsCsv(defects));
+  writeFileAtomically(directory_ / kDefectsFile, defectsCsv(defects, warnings_));
   if (writeMap) ply_.write(directory_ / kMapFile);
 
   RunSummary summary;
@@ -185,9 +185,9 @@ void ScanOutput::writeAll(const map::DeviationMap& map, const RunStats& stats, b
       encodePng(renderProfilePlot(series_.bins(), options_.nominalDiameterMm), profilePath);
   writeFileAtomically(profilePath, images.profilePng);
   writeFileAtomically(directory_ / kReportFile,
-                      reportHtml(options_.title, summary, defects, images));
+                      reportHtml(options_.title, summary, defects, images, warnings_));
   // Last, so that a complete summary means every other file is complete too.
-  writeFileAtomically(directory_ / kSummaryFile, summaryJson(summary));
+  writeFileAtomically(directory_ / kSummaryFile, summaryJson(summary, warnings_));
   lastSummary_ = summary;
 }
 

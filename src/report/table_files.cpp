@@ -1,7 +1,6 @@
 #include "pipescan/report/table_files.h"
 
 #include <charconv>
-#include <cmath>
 #include <cstdint>
 
 namespace pipescan::report {
@@ -9,77 +8,92 @@ namespace pipescan::report {
 namespace {
 
 void appendInteger(std::string& out, std::int64_t value) {
-  char buffer[24];
+  char buffer[24];  // 19 digits and a sign: any int64
   const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
   out.append(buffer, result.ptr);
 }
 
-// Fixed-point with `decimals` digits, locale-independent; non-finite values stay empty.
-void appendFixed(std::string& out, double value, int decimals) {
-  if (!std::isfinite(value)) return;
-  char buffer[64];
-  const auto result =
-      std::to_chars(buffer, buffer + sizeof(buffer), value, std::chars_format::fixed, decimals);
-  if (result.ec != std::errc()) return;
-  // "-0.000" reads as a sign that is not there.
-  std::string_view text(buffer, static_cast<std::size_t>(result.ptr - buffer));
-  if (text.front() == '-' && text.find_first_not_of("-0.") == std::string_view::npos) {
-    text.remove_prefix(1);
+// One CSV file's numeric fields: through the one formatter; a value that cannot be written
+// leaves its field empty (FORMAT.md's "unknown") and is named once.
+class CsvNumbers {
+ public:
+  CsvNumbers(std::string& out, NumberWarnings& warnings, const char* file)
+      : out_(out), warnings_(warnings), file_(file) {}
+  void append(const char* column, double value, int decimals) {
+    if (appendFiniteNumber(out_, value, decimals)) return;
+    warnings_.report(std::string(file_) + ' ' + column, value, "an empty field");
   }
-  out.append(text);
-}
+
+ private:
+  std::string& out_;
+  NumberWarnings& warnings_;
+  const char* file_;
+};
 
 }  // namespace
 
-void appendProfileCsvRow(std::string& out, const profile::RingScan& ring) {
+void appendProfileCsvRow(std::string& out, const profile::RingScan& ring,
+                         NumberWarnings& warnings) {
+  CsvNumbers numbers(out, warnings, "profiles.csv");
   appendInteger(out, ring.frameIndex);
   out += ',';
   appendInteger(out, ring.timestampNs);
   out += ',';
-  appendFixed(out, ring.distanceMm, 3);
+  numbers.append("distance_mm", ring.distanceMm, 3);
   out += ',';
   if (ring.valid) {
-    appendFixed(out, ring.centerMm.x(), 3);
+    numbers.append("center_x_mm", ring.centerMm.x(), 3);
     out += ',';
-    appendFixed(out, ring.centerMm.y(), 3);
+    numbers.append("center_y_mm", ring.centerMm.y(), 3);
     out += ',';
-    appendFixed(out, ring.diameterMm, 3);
+    numbers.append("diameter_mm", ring.diameterMm, 3);
     out += ',';
-    appendFixed(out, ring.minDiameterMm, 3);
+    numbers.append("min_diameter_mm", ring.minDiameterMm, 3);
     out += ',';
-    appendFixed(out, ring.maxDiameterMm, 3);
+    numbers.append("max_diameter_mm", ring.maxDiameterMm, 3);
     out += ',';
-    appendFixed(out, ring.ovalityPct, 3);
+    numbers.append("ovality_pct", ring.ovalityPct, 3);
     out += ',';
   } else {
     out += ",,,,,,";
   }
-  appendFixed(out, ring.coveragePct, 2);
+  numbers.append("coverage_pct", ring.coveragePct, 2);
   out += ring.valid ? ",1\n" : ",0\n";
 }
 
-std::string defectsCsv(const std::vector<map::Defect>& defects) {
+void appendProfileCsvRow(std::string& out, const profile::RingScan& ring) {
+  NumberWarnings warnings;
+  appendProfileCsvRow(out, ring, warnings);
+}
+
+std::string defectsCsv(const std::vector<map::Defect>& defects, NumberWarnings& warnings) {
   std::string out(kDefectsCsvHeader);
   out += '\n';
+  CsvNumbers numbers(out, warnings, "defects.csv");
   for (const map::Defect& defect : defects) {
     appendInteger(out, defect.id);
     out += ',';
     out += map::defectKindName(defect.kind);
     out += ',';
-    appendFixed(out, defect.startMm, 2);
+    numbers.append("start_mm", defect.startMm, 2);
     out += ',';
-    appendFixed(out, defect.endMm, 2);
+    numbers.append("end_mm", defect.endMm, 2);
     out += ',';
-    appendFixed(out, defect.clockFromDeg, 2);
+    numbers.append("clock_from_deg", defect.clockFromDeg, 2);
     out += ',';
-    appendFixed(out, defect.clockToDeg, 2);
+    numbers.append("clock_to_deg", defect.clockToDeg, 2);
     out += ',';
-    appendFixed(out, defect.peakMm, 2);
+    numbers.append("peak_mm", defect.peakMm, 2);
     out += ',';
-    appendFixed(out, defect.areaMm2, 1);
+    numbers.append("area_mm2", defect.areaMm2, 1);
     out += '\n';
   }
   return out;
+}
+
+std::string defectsCsv(const std::vector<map::Defect>& defects) {
+  NumberWarnings warnings;
+  return defectsCsv(defects, warnings);
 }
 
 }  // namespace pipescan::report

@@ -39,7 +39,8 @@ UnrolledLayout unrolledLayout(const map::MapOverview& overview, const MapImageOp
 
 /// The diverging colour (BGR) of a deviation on a scale of +-rangeMm: white at 0, through reds
 /// to dark red at +range (cavity, wall further out) and through blues to dark blue at -range
-/// (protrusion, wall further in), saturating beyond (ColorBrewer RdBu).
+/// (protrusion, wall further in), saturating beyond (ColorBrewer RdBu). A NaN deviation, or a
+/// range that is not > 0, gives the no-data grey.
 cv::Vec3b deviationColour(double deviationMm, double rangeMm);
 
 /// The colour-scale half-range heatmap.png uses (see MapImageOptions::colourRangeMm).

@@ -4,6 +4,8 @@
 #include <optional>
 #include <string>
 
+#include "pipescan/common/finite_number.h"
+
 namespace pipescan::report {
 
 /// What the caller knows about the run that the rings do not say. Plain value type.
@@ -65,7 +67,12 @@ struct RunSummary {
 
 /// summary.json's text: one JSON object with FORMAT.md's keys (frames, valid_rings,
 /// mean_diameter_mm, max_ovality_pct, defects, fps) and the additions documented in
-/// docs/outputs.md. Strings are escaped per RFC 8259; non-finite numbers become null.
+/// docs/outputs.md. Always valid RFC 8259 JSON in UTF-8: strings are escaped (bytes that are not
+/// UTF-8 become U+FFFD); numbers are written by appendFiniteNumber (fixed-point, scientific
+/// from 1e15 on); an unknown figure (nullopt) is null, and so is a NaN or infinite one, which
+/// `warnings` names once ("summary.json mean_diameter_mm"). Thread-compatible (`warnings`).
+std::string summaryJson(const RunSummary& summary, NumberWarnings& warnings);
+/// As above, warning on stderr.
 std::string summaryJson(const RunSummary& summary);
 
 }  // namespace pipescan::report

@@ -48,7 +48,9 @@ struct ScanOutputOptions {
 /// files in the directory (".pipescan-*"), the deviation field keeps a bounded window, overview
 /// and series (map::DeviationMap, map::ProfileSeries). Every file is written to a temporary name
 /// and renamed into place, so an interrupted writer leaves each file either as it was or
-/// complete; summary.json is written last and says whether the run is complete.
+/// complete; summary.json is written last and says whether the run is complete. A number that
+/// cannot be written (NaN, infinite) is written as the file's "unknown" and named on stderr
+/// once per file and column for the whole run (NumberWarnings).
 /// Not real-time (it writes files); bound to one thread.
 class ScanOutput {
  public:
@@ -103,6 +105,7 @@ class ScanOutput {
   std::ofstream profiles_;
   PlyMeshFile ply_;
   std::string row_;
+  NumberWarnings warnings_;  // one per run: each unwritable field is named once, not per row
   RunSummary lastSummary_;
   bool finished_ = false;
 };

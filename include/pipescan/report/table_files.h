@@ -4,6 +4,7 @@
 #include <string_view>
 #include <vector>
 
+#include "pipescan/common/finite_number.h"
 #include "pipescan/map/defect.h"
 #include "pipescan/profile/ring_scan.h"
 
@@ -19,11 +20,18 @@ inline constexpr std::string_view kDefectsCsvHeader =
 
 /// Appends one profiles.csv row for `ring`, with its newline, to `out`. A valid ring fills every
 /// column; an invalid ring writes frame, t_ns, distance_mm and coverage_pct and leaves the
-/// fitted columns (centre, diameters, ovality) empty, valid = 0. A non-finite number is written
-/// as an empty field. Numbers use '.' whatever the locale. Reuses `out`'s capacity.
+/// fitted columns (centre, diameters, ovality) empty, valid = 0. Numbers are written by
+/// appendFiniteNumber ('.' whatever the locale; fixed-point, scientific from 1e15 on); a NaN or
+/// infinite one is written as an empty field and named once in `warnings` ("profiles.csv
+/// ovality_pct"). Reuses `out`'s capacity. Thread-compatible (`warnings`).
+void appendProfileCsvRow(std::string& out, const profile::RingScan& ring, NumberWarnings& warnings);
+/// As above, warning on stderr.
 void appendProfileCsvRow(std::string& out, const profile::RingScan& ring);
 
-/// defects.csv's whole content (header and one row per defect, in the given order).
+/// defects.csv's whole content (header and one row per defect, in the given order); numbers as
+/// in appendProfileCsvRow ("defects.csv peak_mm").
+std::string defectsCsv(const std::vector<map::Defect>& defects, NumberWarnings& warnings);
+/// As above, warning on stderr.
 std::string defectsCsv(const std::vector<map::Defect>& defects);
 
 }  // namespace pipescan::report
