@@ -2,69 +2,16 @@
 
 #include <cstddef>
 
+#include "pipescan/wire/position_mark.h"
 #include "pipescan/wire/protocol.h"
+#include "pipescan/wire/wire_error.h"
+#include "pipescan/wire/wire_limits.h"
 #include "wire/envelope.h"
+#include "wire/field_checks.h"
 #include "wire/pipescan.pb.h"
 #include "wire/status_convert.h"
 
 namespace pipescan::wire {
-namespace {
-
-// Checks a MARK label: UTF-8, no control characters (C0, DEL, C1), 1..kMaxLabelLength code
-// points, not blank. Returns the problem or nullopt.
-std::optional<std::string> labelProblem(std::string_view label) {
-  const std::string rule = "a MARK label is 1 to " + std::to_string(kMaxLabelLength) +
-                           " printable characters, e.g. \"manhole 3\"";
-  if (label.find_first_not_of(' ') == std::string_view::npos) {
-    return "MARK needs a label: " + rule;
-  }
-  std::size_t characters = 0;
-  for (std::size_t i = 0; i < label.size();) {
-    const auto lead = static_cast<unsigned char>(label[i]);
-    std::size_t length = 0;
-    char32_t codePoint = 0;
-    if (lead < 0x80) {
-      length = 1;
-      codePoint = lead;
-    } else if ((lead & 0xE0u) == 0xC0u) {
-      length = 2;
-      codePoint = lead & 0x1Fu;
-    } else if ((lead & 0xF0u) == 0xE0u) {
-      length = 3;
-      codePoint = lead & 0x0Fu;
-    } else if ((lead & 0xF8u) == 0xF0u) {
-      length = 4;
-      codePoint = lead & 0x07u;
-    }
-    bool wellFormed = length != 0 && i + length <= label.size();
-    for (std::size_t k = 1; wellFormed && k < length; ++k) {
-      const auto next = static_cast<unsigned char>(label[i + k]);
-      wellFormed = (next & 0xC0u) == 0x80u;
-      codePoint = (codePoint << 6) | (next & 0x3Fu);
-    }
-    // Overlong forms, surrogates and values above U+10FFFF are not UTF-8 either.
-    static constexpr char32_t kSmallest[] = {0, 0, 0x80, 0x800, 0x10000};
-    wellFormed = wellFormed && codePoint >= kSmallest[length] && codePoint <= 0x10FFFF &&
-                 !(codePoint >= 0xD800 && codePoint <= 0xDFFF);
-    if (!wellFormed) {
-      return "the MARK label is not valid UTF-8 (at byte " + std::to_string(i) + "); " + rule;
-    }
-    if (codePoint < 0x20 || (codePoint >= 0x7F && codePoint <= 0x9F)) {
-      return "the MARK label contains a control character (code " +
-             std::to_string(static_cast<std::uint32_t>(codePoint)) + ") at character " +
-             std::to_string(characters + 1) + "; " + rule;
-    }
-    ++characters;
-    i += length;
-  }
-  if (characters > kMaxLabelLength) {
-    return "the MARK label has " + std::to_string(characters) + " characters, too long; " + rule;
-  }
-  return std::nullopt;
-}
-
-}  // namespace
-
 std::string commandName(Command command) {
   switch (command) {
     case Command::Unspecified:
@@ -86,7 +33,7 @@ std::optional<std::string> validateControlRequest(const ControlRequest& request)
     case Command::Unspecified:
       return std::string("no command given: send START, STOP, MARK or STATUS");
     case Command::Mark:
-      return labelProblem(request.label);
+      return markLabelProblem(request.label);
     case Command::Start:
     case Command::Stop:
     case Command::Status:
@@ -114,6 +61,13 @@ ControlRequest decodeControlRequest(std::string_view payload) {
   ControlCommand message;
   detail::parseOrThrow(payload, message, "control request");
   detail::checkVersion(message.has_version(), message.version(), "control request");
+  // The label's rules are validateControlRequest's (the daemon answers with its reason); a
+  // label no rule could accept is not even carried further.
+  if (message.label().size() > kMaxLabelBytes) {
+    throw WireError("control request: label has " + std::to_string(message.label().size()) +
+                    " bytes, more than the limit of " + std::to_string(kMaxLabelBytes) + " (" +
+                    std::to_string(kMaxLabelLength) + " characters; docs/wire.md \"Limits\")");
+  }
   ControlRequest request;
   request.command = static_cast<Command>(static_cast<std::uint32_t>(message.command()));
   request.label = message.label();
@@ -124,9 +78,10 @@ std::string encodeControlReply(const ControlReply& reply) {
   ControlResponse message;
   detail::stampVersion(*message.mutable_version());
   message.set_ok(reply.ok);
-  message.set_message(reply.message);
+  // Within docs/wire.md "Limits", so that every reply decodes (the message may quote anything).
+  message.set_message(detail::conformingText(reply.message, kMaxTextBytes));
   if (reply.status) detail::toMessage(*reply.status, *message.mutable_status());
-  message.set_mark_distance_mm(reply.markDistanceMm);
+  message.set_mark_distance_mm(detail::inRangeOrZero(reply.markDistanceMm, kDistanceRangeMm));
   return message.SerializeAsString();
 }
 
@@ -137,12 +92,22 @@ ControlReply decodeControlReply(std::string_view payload) {
   ControlReply reply;
   reply.ok = message.ok();
   reply.message = message.message();
+  if (const auto problem = detail::textProblem("message", reply.message, kMaxTextBytes)) {
+    throw WireError("control reply: " + *problem +
+                    "; the sender does not follow docs/wire.md \"Limits\"");
+  }
+  reply.markDistanceMm = message.mark_distance_mm();
+  if (const auto problem =
+          detail::checkRange("mark_distance_mm", reply.markDistanceMm, kDistanceRangeMm, "mm")) {
+    throw WireError("control reply: " + detail::describe(problem) +
+                    "; the sender does not follow docs/wire.md \"Limits\"");
+  }
   if (message.has_status()) {
     detail::checkVersion(message.status().has_version(), message.status().version(),
                          "control reply's status");
     reply.status = detail::fromMessage(message.status());
+    detail::checkStatusLimits(*reply.status, "control reply's status");
   }
-  reply.markDistanceMm = message.mark_distance_mm();
   return reply;
 }
 

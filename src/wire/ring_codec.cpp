@@ -1,10 +1,13 @@
 #include "pipescan/wire/ring_codec.h"
 
+#include <cmath>
 #include <string>
 
 #include "pipescan/wire/protocol.h"
 #include "pipescan/wire/wire_error.h"
+#include "pipescan/wire/wire_limits.h"
 #include "wire/envelope.h"
+#include "wire/field_checks.h"
 #include "wire/pipescan.pb.h"
 
 namespace pipescan::wire {
@@ -81,6 +84,121 @@ void validatePoints(const RingScan& message) {
   }
 }
 
+using detail::checkRange;
+using detail::kFiniteRange;
+using detail::OutOfRange;
+
+// The first field of a point outside docs/wire.md "Limits", or none. Allocation-free: the
+// encoder calls it for every point.
+OutOfRange pointOutOfRange(const profile::RingPoint& point) {
+  const auto check = [](const char* field, float value, ValueRange range, const char* unit) {
+    return checkRange(field, static_cast<double>(value), range, unit);
+  };
+  if (auto problem = check("x_mm", point.positionMm.x(), kPositionRangeMm, "mm")) return problem;
+  if (auto problem = check("y_mm", point.positionMm.y(), kPositionRangeMm, "mm")) return problem;
+  if (auto problem = check("z_mm", point.positionMm.z(), kPositionRangeMm, "mm")) return problem;
+  if (!(point.clockDeg >= 0.0f && point.clockDeg < 360.0f)) {
+    return {"clock_deg", static_cast<double>(point.clockDeg), kClockRangeDeg, "deg", true};
+  }
+  if (auto problem = check("radius_mm", point.radiusMm, kPointRadiusRangeMm, "mm")) {
+    return problem;
+  }
+  if (auto problem = check("deviation_mm", point.deviationMm, kDeviationRangeMm, "mm")) {
+    return problem;
+  }
+  if (auto problem = check("local_deviation_mm", point.localDeviationMm, kDeviationRangeMm, "mm")) {
+    return problem;
+  }
+  if (auto problem = check("sigma_mm", point.sigmaMm, kPointRadiusRangeMm, "mm")) return problem;
+  return check("quality", point.quality, kQualityRange, "");
+}
+
+// Fields 8-17 of a valid ring against their physical ranges; of an invalid ring (where they
+// mean nothing) only that they are numbers.
+OutOfRange fitOutOfRange(const profile::RingScan& ring, bool valid) {
+  const auto range = [valid](ValueRange physical) { return valid ? physical : kFiniteRange; };
+  const char* const centre[] = {"center_mm.x", "center_mm.y", "center_mm.z"};
+  const char* const axis[] = {"axis.x", "axis.y", "axis.z"};
+  for (int k = 0; k < 3; ++k) {
+    if (auto problem = checkRange(centre[k], ring.centerMm[k], range(kPositionRangeMm), "mm")) {
+      return problem;
+    }
+    if (auto problem = checkRange(axis[k], ring.axis[k], kFiniteRange)) return problem;
+  }
+  if (valid) {
+    const double length = ring.axis.norm();
+    if (!(std::abs(length - 1.0) <= kUnitLengthTolerance)) {
+      return {"axis (its length)",
+              length,
+              {1.0 - kUnitLengthTolerance, 1.0 + kUnitLengthTolerance},
+              "",
+              false};
+    }
+  }
+  if (auto problem = checkRange("diameter_mm", ring.diameterMm, range(kDiameterRangeMm), "mm")) {
+    return problem;
+  }
+  if (auto problem =
+          checkRange("min_diameter_mm", ring.minDiameterMm, range(kMinDiameterRangeMm), "mm")) {
+    return problem;
+  }
+  if (auto problem =
+          checkRange("max_diameter_mm", ring.maxDiameterMm, range(kDiameterRangeMm), "mm")) {
+    return problem;
+  }
+  if (auto problem = checkRange("ovality_pct", ring.ovalityPct, range(kPercentRange), "%")) {
+    return problem;
+  }
+  if (auto problem = checkRange("fit_rms_mm", ring.fitRmsMm, range(kFitRmsRangeMm), "mm")) {
+    return problem;
+  }
+  if (auto problem =
+          checkRange("water_depth_mm", ring.waterDepthMm, range(kWaterDepthRangeMm), "mm")) {
+    return problem;
+  }
+  const profile::RobotPose& pose = ring.pose;
+  if (auto problem =
+          checkRange("pose.offset_right_mm", pose.offsetRightMm, range(kPoseOffsetRangeMm), "mm")) {
+    return problem;
+  }
+  if (auto problem =
+          checkRange("pose.offset_down_mm", pose.offsetDownMm, range(kPoseOffsetRangeMm), "mm")) {
+    return problem;
+  }
+  if (auto problem = checkRange("pose.yaw_deg", pose.yawDeg, range(kAngleRangeDeg), "deg")) {
+    return problem;
+  }
+  return checkRange("pose.pitch_deg", pose.pitchDeg, range(kAngleRangeDeg), "deg");
+}
+
+// What every ring must hold, valid or not (the station uses these of every ring), in words.
+std::optional<std::string> ringProblem(const profile::RingScan& ring, const RingMeta& meta) {
+  if (auto problem = detail::counterProblem("sequence", meta.sequence, kMaxCounter)) {
+    return problem;
+  }
+  if (ring.frameIndex < 0) {
+    return "frame_index = " + std::to_string(ring.frameIndex) +
+           " is negative (frame sets count from 0)";
+  }
+  if (meta.publishTimeNs < 0) {
+    return "publish_time_ns = " + std::to_string(meta.publishTimeNs) +
+           " is negative (the robot's CLOCK_MONOTONIC is not)";
+  }
+  if (auto problem = checkRange("distance_mm", ring.distanceMm, kDistanceRangeMm, "mm")) {
+    return detail::describe(problem);
+  }
+  if (auto problem = checkRange("coverage_pct", ring.coveragePct, kPercentRange, "%")) {
+    return detail::describe(problem);
+  }
+  return std::nullopt;
+}
+
+// What the encoder sends for an invalid ring's fields 8-17: they mean nothing, but must be
+// numbers.
+double finiteOrZero(double value) {
+  return std::isfinite(value) ? value : 0.0;
+}
+
 }  // namespace
 
 RingEncoder::RingEncoder() : message_(std::make_unique<RingScan>()) {}
@@ -92,6 +210,14 @@ const std::string& RingEncoder::encode(const profile::RingScan& ring, const Ring
                     std::to_string(ring.points.size()) + " rays, more than the wire's limit of " +
                     std::to_string(kMaxRayCount) + "; configure at most that many rays");
   }
+  if (const auto problem = ringProblem(ring, meta)) {
+    throw WireError("ring scan of frame " + std::to_string(ring.frameIndex) + " cannot be sent: " +
+                    *problem + " (docs/wire.md \"Limits\"; a broken odometry or clock?)");
+  }
+  // A valid ring whose fit is not a pipe (docs/wire.md "Limits") goes out as invalid.
+  const bool valid = ring.valid && !fitOutOfRange(ring, true);
+  if (ring.valid && !valid) ++ringsInvalidated_;
+  const auto fit = [valid](double value) { return valid ? value : finiteOrZero(value); };
   // Every field is set on every call instead of Clear(): proto3's Clear() deletes sub-messages,
   // which would cost allocations per ring. Repeated fields are resized, which keeps capacity.
   RingScan& message = *message_;
@@ -102,27 +228,36 @@ const std::string& RingEncoder::encode(const profile::RingScan& ring, const Ring
   message.set_publish_time_ns(meta.publishTimeNs);
   message.set_session_id(meta.sessionId);
   message.set_distance_mm(ring.distanceMm);
-  message.set_valid(ring.valid);
-  setVector(*message.mutable_center_mm(), ring.centerMm.x(), ring.centerMm.y(), ring.centerMm.z());
-  setVector(*message.mutable_axis(), ring.axis.x(), ring.axis.y(), ring.axis.z());
-  message.set_diameter_mm(ring.diameterMm);
-  message.set_min_diameter_mm(ring.minDiameterMm);
-  message.set_max_diameter_mm(ring.maxDiameterMm);
-  message.set_ovality_pct(ring.ovalityPct);
+  message.set_valid(valid);
+  setVector(*message.mutable_center_mm(), fit(ring.centerMm.x()), fit(ring.centerMm.y()),
+            fit(ring.centerMm.z()));
+  setVector(*message.mutable_axis(), fit(ring.axis.x()), fit(ring.axis.y()), fit(ring.axis.z()));
+  message.set_diameter_mm(fit(ring.diameterMm));
+  message.set_min_diameter_mm(fit(ring.minDiameterMm));
+  message.set_max_diameter_mm(fit(ring.maxDiameterMm));
+  message.set_ovality_pct(fit(ring.ovalityPct));
   message.set_coverage_pct(ring.coveragePct);
-  message.set_fit_rms_mm(ring.fitRmsMm);
-  message.set_water_depth_mm(ring.waterDepthMm);
+  message.set_fit_rms_mm(fit(ring.fitRmsMm));
+  message.set_water_depth_mm(fit(ring.waterDepthMm));
   RobotPose& pose = *message.mutable_pose();
-  pose.set_offset_right_mm(ring.pose.offsetRightMm);
-  pose.set_offset_down_mm(ring.pose.offsetDownMm);
-  pose.set_yaw_deg(ring.pose.yawDeg);
-  pose.set_pitch_deg(ring.pose.pitchDeg);
+  pose.set_offset_right_mm(fit(ring.pose.offsetRightMm));
+  pose.set_offset_down_mm(fit(ring.pose.offsetDownMm));
+  pose.set_yaw_deg(fit(ring.pose.yawDeg));
+  pose.set_pitch_deg(fit(ring.pose.pitchDeg));
   message.set_ray_count(static_cast<std::uint32_t>(ring.points.size()));
 
+  // A point outside the limits (a NaN, a grazing ray's intersection kilometres away) is not
+  // a measurement: it is withheld, and its slot goes without a point.
+  const auto sent = [](const profile::RingPoint& point) {
+    return point.valid && !pointOutOfRange(point);
+  };
   int count = 0;
   bool anyColour = false;
   for (const profile::RingPoint& point : ring.points) {
-    if (!point.valid) continue;
+    if (!sent(point)) {
+      if (point.valid) ++pointsWithheld_;
+      continue;
+    }
     ++count;
     anyColour = anyColour || packColour(point) != 0;
   }
@@ -151,7 +286,7 @@ const std::string& RingEncoder::encode(const profile::RingScan& ring, const Ring
   std::size_t j = 0;
   for (std::size_t slot = 0; slot < ring.points.size(); ++slot) {
     const profile::RingPoint& point = ring.points[slot];
-    if (!point.valid) continue;
+    if (!sent(point)) continue;
     rayIndex[j] = static_cast<std::uint32_t>(slot);
     x[j] = point.positionMm.x();
     y[j] = point.positionMm.y();
@@ -205,6 +340,13 @@ void RingDecoder::decode(std::string_view payload, profile::RingScan& ring, Ring
   ring.pose.offsetDownMm = message.pose().offset_down_mm();
   ring.pose.yawDeg = message.pose().yaw_deg();
   ring.pose.pitchDeg = message.pose().pitch_deg();
+  if (const auto problem = ringProblem(ring, meta)) fail(message, *problem);
+  if (const auto problem = fitOutOfRange(ring, ring.valid)) {
+    fail(message, detail::describe(problem) +
+                      (ring.valid ? ""
+                                  : " (fields 8-17 of an invalid ring mean nothing, but are "
+                                    "numbers)"));
+  }
 
   ring.points.assign(message.ray_count(), profile::RingPoint{});
   const bool hasColourArray = message.colour_size() != 0;
@@ -226,6 +368,10 @@ void RingDecoder::decode(std::string_view payload, profile::RingScan& ring, Ring
       point.red = static_cast<std::uint8_t>(colour >> 16);
       point.green = static_cast<std::uint8_t>(colour >> 8);
       point.blue = static_cast<std::uint8_t>(colour);
+    }
+    if (const auto problem = pointOutOfRange(point)) {
+      fail(message, "point " + std::to_string(i) + " (slot " +
+                        std::to_string(message.ray_index(i)) + "): " + detail::describe(problem));
     }
   }
 }

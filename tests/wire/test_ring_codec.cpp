@@ -19,8 +19,9 @@ using wire::test::SyntheticRingOptions;
 
 namespace {
 
-const wire::RingMeta kMeta{.sequence = 0xFEDCBA9876543210ull,
-                           .publishTimeNs = -1234567890123,
+// Every bit of the 48 a sequence may use (docs/wire.md "Limits").
+const wire::RingMeta kMeta{.sequence = 0xBA9876543210ull,
+                           .publishTimeNs = 1234567890123,
                            .sessionId = 0x0123456789ABCDEFull};
 
 RingScan roundTrip(const RingScan& ring, wire::RingMeta* metaOut = nullptr) {

@@ -4,5 +4,6 @@ list(APPEND PIPESCAN_MODULE_TESTS
   ${CMAKE_CURRENT_LIST_DIR}/test_messages.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_ring_codec.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_schema.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/test_wire_limits.cpp
   ${CMAKE_CURRENT_LIST_DIR}/wire_test_data.cpp
 )

@@ -40,7 +40,9 @@ profile::RingScan syntheticRing(const SyntheticRingOptions& options) {
   ring.timestampNs = 1'700'000'000'123'456'789 + static_cast<std::int64_t>(random());
   ring.distanceMm = wide(random);
   ring.valid = true;
-  ring.centerMm = {wide(random), wide(random), wide(random)};
+  // Within docs/wire.md "Limits" (the decoder refuses the rest), but with many digits.
+  std::uniform_real_distribution<double> offset(-100.0, 100.0);
+  ring.centerMm = {offset(random), offset(random), 300.0 + offset(random)};
   ring.axis = Eigen::Vector3d(unit(random), unit(random), 1.0).normalized();
   ring.diameterMm = 300.0 + unit(random);
   ring.minDiameterMm = 299.0 + unit(random);
@@ -49,7 +51,7 @@ profile::RingScan syntheticRing(const SyntheticRingOptions& options) {
   ring.coveragePct = 100.0 * (1.0 - options.invalidShare);
   ring.fitRmsMm = unit(random) * 1e-3;
   ring.waterDepthMm = -0.0;  // A signed zero must survive.
-  ring.pose = {wide(random), wide(random), unit(random) - 0.5, -unit(random)};
+  ring.pose = {offset(random), offset(random), unit(random) - 0.5, -unit(random)};
 
   ring.points.resize(static_cast<std::size_t>(options.rayCount));
   for (std::size_t i = 0; i < ring.points.size(); ++i) {
@@ -71,10 +73,10 @@ profile::RingScan syntheticRing(const SyntheticRingOptions& options) {
       point.blue = static_cast<std::uint8_t>(byte(random));
     }
   }
-  // A NaN with a payload: decoders must copy bits, not values.
+  // A negative denormal: decoders must copy bits, not values. (A NaN would be refused.)
   for (profile::RingPoint& point : ring.points) {
     if (!point.valid) continue;
-    point.deviationMm = std::bit_cast<float>(std::uint32_t{0x7FC01234});
+    point.deviationMm = -std::numeric_limits<float>::denorm_min();
     break;
   }
   return ring;

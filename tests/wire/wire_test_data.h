@@ -16,8 +16,9 @@ struct SyntheticRingOptions {
   std::uint32_t seed = 1;
 };
 
-/// A ring with random values in every field (all three methods, signed zeros and a NaN among
-/// the floats to show bit-exactness), deterministic for a seed. Invalid slots are RingPoint{}.
+/// A ring with random values in every field, within docs/wire.md "Limits" (all three methods,
+/// signed zeros and denormals among the floats to show bit-exactness), deterministic for a
+/// seed. Invalid slots are RingPoint{}.
 profile::RingScan syntheticRing(const SyntheticRingOptions& options);
 
 /// Empty when `a` and `b` are bit-identical in every field that the wire carries (all fields of

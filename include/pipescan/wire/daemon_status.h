@@ -65,11 +65,24 @@ struct DaemonStatus {
   std::uint64_t marks = 0;             ///< Position marks set so far.
 };
 
-/// Encodes a status into a Status payload. Allocates (1 Hz, not a hot path). Thread-safe.
+/// Encodes a status into a Status payload within docs/wire.md "Limits", so that it always
+/// decodes: a figure outside its range (wire_limits.h) is sent as 0, its "none / unknown"
+/// (a NaN fps, a diameter of 20 m, a nominal diameter of 0.1 mm); a known laser plane whose
+/// normal is not a unit vector, or whose offset or residual is out of range, as unknown; a
+/// text longer than its limit is cut at a character boundary, its control characters and bytes
+/// that are not UTF-8 become U+FFFD; stages beyond kMaxStages are left out. Counters and times
+/// are sent as they are: a negative time_ns or a counter at 2^48 is a programming error.
+/// Allocates (1 Hz, not a hot path). Thread-safe.
 std::string encodeStatus(const DaemonStatus& status);
 
 /// Decodes a Status payload; any minor version of major kVersionMajor. Throws WireError when
-/// the payload is not a protobuf message, has no version or another major version.
+/// the payload is not a protobuf message, has no version or another major version, or when a
+/// field is outside docs/wire.md "Limits" (wire_limits.h), naming the field, the value and the
+/// valid range: sequences and counters below 2^48 (byte counts 2^56), time_ns >= 0, uptime,
+/// rates, busy shares and ages in range, texts within their byte limits and free of control
+/// characters, at most kMaxStages stages, distance in kDistanceRangeMm, diameter and nominal
+/// diameter 0 or in kDiameterRangeMm, ovality in [0, 100] %, a known laser plane with a unit
+/// normal and its offset and residual in range (an unknown one: finite numbers).
 /// Thread-safe.
 DaemonStatus decodeStatus(std::string_view payload);
 
