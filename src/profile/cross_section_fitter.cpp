@@ -119,33 +119,82 @@ CrossSectionFitter::CrossSectionFitter(int maxPoints, const CrossSectionOptions&
       weights_(static_cast<std::size_t>(maxPoints)),
       scratch_(static_cast<std::size_t>(maxPoints)) {}
 
-CrossSection CrossSectionFitter::fit(RingScan& ring, const Eigen::Vector3d& axisIn,
-                                     const geometry::Plane& laserPlane) {
-  CrossSection section;
-  ring.valid = false;
-  const Eigen::Vector3d axis = axisIn.normalized();
-  ring.axis = axis;
-  // Basis of the perpendicular section: "right" is the rig's x made perpendicular to the axis,
-  // "down" completes it (right x down = forward), so clock = atan2(right, -down).
+namespace {
+
+// The oval model of the section plane: r(θ) = radius + c2 cos 2θ + s2 sin 2θ about (cu, cv).
+struct OvalModel {
+  double cu = 0.0;
+  double cv = 0.0;
+  double radius = 0.0;
+  double c2 = 0.0;
+  double s2 = 0.0;
+};
+
+// One Gauss-Newton round's Tukey-weighted normal equations and fit statistics.
+struct OvalNormalEquations {
+  Eigen::Matrix<double, 5, 5> jtj = Eigen::Matrix<double, 5, 5>::Zero();
+  Eigen::Matrix<double, 5, 1> jtr = Eigen::Matrix<double, 5, 1>::Zero();
+  int inliers = 0;
+  double sumSquares = 0.0;
+  double sumWeights = 0.0;
+};
+
+// The robust residual scale of the oval: 1.4826 x the median |rho - r(θ)| (scratch receives
+// the magnitudes), floored at `minScaleMm`.
+double ovalResidualScale(const OvalModel& m, const float* u, const float* v, std::size_t n,
+                         float* scratch, double minScaleMm) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const double du = static_cast<double>(u[i]) - m.cu;
+    const double dv = static_cast<double>(v[i]) - m.cv;
+    const double rho2 = du * du + dv * dv;
+    const double rho = std::sqrt(rho2);
+    // cos 2θ and sin 2θ from θ = atan2(du, -dv) without trigonometry.
+    const double cos2 = (dv * dv - du * du) / rho2;
+    const double sin2 = -2.0 * du * dv / rho2;
+    scratch[i] = static_cast<float>(std::abs(rho - (m.radius + m.c2 * cos2 + m.s2 * sin2)));
+  }
+  return std::max(1.4826 * static_cast<double>(vision::medianInPlace(scratch, n)), minScaleMm);
+}
+
+// Accumulates J^T W J and J^T W r over the points with |residual| < cutoff (Tukey biweight) for
+// residual = rho - r(θ) in (cu, cv, R, c2, s2).
+void accumulateOvalNormalEquations(const OvalModel& m, const float* u, const float* v,
+                                   std::size_t n, double cutoff, OvalNormalEquations& equations) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const double du = static_cast<double>(u[i]) - m.cu;
+    const double dv = static_cast<double>(v[i]) - m.cv;
+    const double rho2 = du * du + dv * dv;
+    const double rho = std::sqrt(rho2);
+    if (!(rho > 0.0)) continue;
+    const double cos2 = (dv * dv - du * du) / rho2;
+    const double sin2 = -2.0 * du * dv / rho2;
+    const double residual = rho - (m.radius + m.c2 * cos2 + m.s2 * sin2);
+    if (std::abs(residual) >= cutoff) continue;
+    const double ratio = residual / cutoff;
+    const double weight = (1.0 - ratio * ratio) * (1.0 - ratio * ratio);
+    Eigen::Matrix<double, 5, 1> jacobian;
+    jacobian << -du / rho, -dv / rho, -1.0, -cos2, -sin2;
+    equations.jtj.noalias() += weight * jacobian * jacobian.transpose();
+    equations.jtr.noalias() += weight * residual * jacobian;
+    equations.sumSquares += weight * residual * residual;
+    equations.sumWeights += weight;
+    ++equations.inliers;
+  }
+}
+
+}  // namespace
+
+void CrossSectionFitter::setSectionBasis(CrossSection& section, const Eigen::Vector3d& axis) {
+  // "right" is the rig's x made perpendicular to the axis, "down" completes it
+  // (right x down = forward), so clock = atan2(right, -down).
   section.rightAxis = (Eigen::Vector3d::UnitX() - axis.x() * axis).normalized();
   section.downAxis = axis.cross(section.rightAxis);
+}
 
-  const std::size_t rays = ring.points.size();
-  std::size_t validCount = 0;
-  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
-  for (const RingPoint& point : ring.points) {
-    if (!point.valid) continue;
-    origin += point.positionMm.cast<double>();
-    ++validCount;
-  }
-  const auto coverage = [&](std::size_t count) {
-    return rays == 0 ? 0.0 : 100.0 * static_cast<double>(count) / static_cast<double>(rays);
-  };
-  ring.coveragePct = coverage(validCount);
-  if (validCount < 8 || ring.coveragePct < options_.minCoveragePct) return section;
-  origin /= static_cast<double>(validCount);
-
-  // Even subsample of the valid points for the fit.
+std::size_t CrossSectionFitter::sampleSection(const RingScan& ring, const CrossSection& section,
+                                              std::size_t validCount,
+                                              const Eigen::Vector3d& origin) {
+  // Even subsample of the valid points, projected onto the section plane about `origin`.
   const std::size_t capacity = u_.size();
   const std::size_t stride = std::max<std::size_t>(1, (validCount + capacity - 1) / capacity);
   std::size_t n = 0;
@@ -162,86 +211,53 @@ CrossSection CrossSectionFitter::fit(RingScan& ring, const Eigen::Vector3d& axis
     use_[n] = 1;
     ++n;
   }
+  return n;
+}
+
+bool CrossSectionFitter::fitOval(std::size_t n, CrossSection& section, Eigen::Vector2d& centre) {
   const vision::Circle2 circle = vision::fitCircleRobust(
       u_.data(), v_.data(), use_.data(), n, options_.minScaleMm, weights_.data(), scratch_.data());
-  if (!circle.valid) return section;
+  if (!circle.valid) return false;
 
   // Gauss-Newton on (cu, cv, R, c2, s2) with Tukey weights: residual = rho - r(theta).
-  double cu = circle.centre.x();
-  double cv = circle.centre.y();
-  double radius = circle.radius;
-  double c2 = 0.0;
-  double s2 = 0.0;
-  double scale = circle.robustScale;
-  int inliers = 0;
-  double sumSquares = 0.0;
-  double sumWeights = 0.0;
+  OvalModel m;
+  m.cu = circle.centre.x();
+  m.cv = circle.centre.y();
+  m.radius = circle.radius;
+  OvalNormalEquations equations;
   for (int iteration = 0; iteration < options_.iterations; ++iteration) {
-    for (std::size_t i = 0; i < n; ++i) {
-      const double du = static_cast<double>(u_[i]) - cu;
-      const double dv = static_cast<double>(v_[i]) - cv;
-      const double rho2 = du * du + dv * dv;
-      const double rho = std::sqrt(rho2);
-      // cos 2θ and sin 2θ from θ = atan2(du, -dv) without trigonometry.
-      const double cos2 = (dv * dv - du * du) / rho2;
-      const double sin2 = -2.0 * du * dv / rho2;
-      scratch_[i] = static_cast<float>(std::abs(rho - (radius + c2 * cos2 + s2 * sin2)));
-    }
-    scale = std::max(1.4826 * static_cast<double>(vision::medianInPlace(scratch_.data(), n)),
-                     options_.minScaleMm);
-    const double cutoff = 4.685 * scale;
-    Eigen::Matrix<double, 5, 5> jtj = Eigen::Matrix<double, 5, 5>::Zero();
-    Eigen::Matrix<double, 5, 1> jtr = Eigen::Matrix<double, 5, 1>::Zero();
-    inliers = 0;
-    sumSquares = 0.0;
-    sumWeights = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double du = static_cast<double>(u_[i]) - cu;
-      const double dv = static_cast<double>(v_[i]) - cv;
-      const double rho2 = du * du + dv * dv;
-      const double rho = std::sqrt(rho2);
-      if (!(rho > 0.0)) continue;
-      const double cos2 = (dv * dv - du * du) / rho2;
-      const double sin2 = -2.0 * du * dv / rho2;
-      const double residual = rho - (radius + c2 * cos2 + s2 * sin2);
-      if (std::abs(residual) >= cutoff) continue;
-      const double ratio = residual / cutoff;
-      const double weight = (1.0 - ratio * ratio) * (1.0 - ratio * ratio);
-      Eigen::Matrix<double, 5, 1> jacobian;
-      jacobian << -du / rho, -dv / rho, -1.0, -cos2, -sin2;
-      jtj.noalias() += weight * jacobian * jacobian.transpose();
-      jtr.noalias() += weight * residual * jacobian;
-      sumSquares += weight * residual * residual;
-      sumWeights += weight;
-      ++inliers;
-    }
-    if (inliers < 8) return section;
-    const Eigen::Matrix<double, 5, 1> step = jtj.ldlt().solve(-jtr);
-    if (!step.allFinite()) return section;
-    cu += step(0);
-    cv += step(1);
-    radius += step(2);
-    c2 += step(3);
-    s2 += step(4);
+    const double scale =
+        ovalResidualScale(m, u_.data(), v_.data(), n, scratch_.data(), options_.minScaleMm);
+    equations = OvalNormalEquations{};
+    accumulateOvalNormalEquations(m, u_.data(), v_.data(), n, 4.685 * scale, equations);
+    if (equations.inliers < 8) return false;
+    const Eigen::Matrix<double, 5, 1> step = equations.jtj.ldlt().solve(-equations.jtr);
+    if (!step.allFinite()) return false;
+    m.cu += step(0);
+    m.cv += step(1);
+    m.radius += step(2);
+    m.c2 += step(3);
+    m.s2 += step(4);
     if (step.head<3>().norm() < 1e-5 && step.tail<2>().norm() < 1e-5) break;
   }
-  section.radiusMm = radius;
-  section.cos2Mm = c2;
-  section.sin2Mm = s2;
-  section.inliers = inliers;
-  section.rmsMm = sumWeights > 0.0 ? std::sqrt(sumSquares / sumWeights) : 0.0;
+  section.radiusMm = m.radius;
+  section.cos2Mm = m.c2;
+  section.sin2Mm = m.s2;
+  section.inliers = equations.inliers;
+  section.rmsMm =
+      equations.sumWeights > 0.0 ? std::sqrt(equations.sumSquares / equations.sumWeights) : 0.0;
+  centre = Eigen::Vector2d(m.cu, m.cv);
+  return true;
+}
 
-  // The axis through the fitted centre, pierced with the laser plane.
-  const Eigen::Vector3d centreProjected = origin + cu * section.rightAxis + cv * section.downAxis;
-  const double along = laserPlane.normal.dot(axis);
-  section.centreMm =
-      std::abs(along) > 1e-6
-          ? Eigen::Vector3d(centreProjected -
-                            (laserPlane.signedDistance(centreProjected) / along) * axis)
-          : centreProjected;
-
+std::size_t CrossSectionFitter::measurePoints(RingScan& ring, const CrossSection& section) const {
   // Per-point outputs for every valid point; gross outliers are not the wall.
+  const double radius = section.radiusMm;
+  const double c2 = section.cos2Mm;
+  const double s2 = section.sin2Mm;
   const double maxDeviation = options_.maxWallDeviationFraction * radius;
+  const Eigen::Vector3f right = section.rightAxis.cast<float>();
+  const Eigen::Vector3f down = section.downAxis.cast<float>();
   const Eigen::Vector3f centreF = section.centreMm.cast<float>();
   std::size_t wallPoints = 0;
   for (RingPoint& point : ring.points) {
@@ -267,6 +283,47 @@ CrossSection CrossSectionFitter::fit(RingScan& ring, const Eigen::Vector3d& axis
     }
     ++wallPoints;
   }
+  return wallPoints;
+}
+
+CrossSection CrossSectionFitter::fit(RingScan& ring, const Eigen::Vector3d& axisIn,
+                                     const geometry::Plane& laserPlane) {
+  CrossSection section;
+  ring.valid = false;
+  const Eigen::Vector3d axis = axisIn.normalized();
+  ring.axis = axis;
+  setSectionBasis(section, axis);
+
+  const std::size_t rays = ring.points.size();
+  std::size_t validCount = 0;
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  for (const RingPoint& point : ring.points) {
+    if (!point.valid) continue;
+    origin += point.positionMm.cast<double>();
+    ++validCount;
+  }
+  const auto coverage = [&](std::size_t count) {
+    return rays == 0 ? 0.0 : 100.0 * static_cast<double>(count) / static_cast<double>(rays);
+  };
+  ring.coveragePct = coverage(validCount);
+  if (validCount < 8 || ring.coveragePct < options_.minCoveragePct) return section;
+  origin /= static_cast<double>(validCount);
+
+  const std::size_t n = sampleSection(ring, section, validCount, origin);
+  Eigen::Vector2d centre;
+  if (!fitOval(n, section, centre)) return section;
+
+  // The axis through the fitted centre, pierced with the laser plane.
+  const Eigen::Vector3d centreProjected =
+      origin + centre.x() * section.rightAxis + centre.y() * section.downAxis;
+  const double along = laserPlane.normal.dot(axis);
+  section.centreMm =
+      std::abs(along) > 1e-6
+          ? Eigen::Vector3d(centreProjected -
+                            (laserPlane.signedDistance(centreProjected) / along) * axis)
+          : centreProjected;
+
+  std::size_t wallPoints = measurePoints(ring, section);
   section.valid = true;  // provisional: the water line search needs the section
   ring.waterDepthMm = removeWaterLine(ring, section);
   if (ring.waterDepthMm > 0.0) {
@@ -274,7 +331,8 @@ CrossSection CrossSectionFitter::fit(RingScan& ring, const Eigen::Vector3d& axis
     for (const RingPoint& point : ring.points) wallPoints += point.valid ? 1 : 0;
   }
   ring.coveragePct = coverage(wallPoints);
-  const double ovalityAmplitude = std::hypot(c2, s2);
+  const double radius = section.radiusMm;
+  const double ovalityAmplitude = std::hypot(section.cos2Mm, section.sin2Mm);
   ring.centerMm = section.centreMm;
   ring.diameterMm = 2.0 * radius;
   ring.maxDiameterMm = 2.0 * (radius + ovalityAmplitude);

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstddef>
 #include <vector>
 
 #include <Eigen/Core>
@@ -56,6 +57,18 @@ class CrossSectionFitter {
   // Finds a straight, nearly horizontal run of inward points at the invert (standing water: the
   // laser draws on its flat surface), marks those points invalid and returns the water depth.
   double removeWaterLine(RingScan& ring, const CrossSection& section);
+  // The steps of fit(), in order.
+  static void setSectionBasis(CrossSection& section, const Eigen::Vector3d& axis);
+  // Fills u_, v_, use_ with an even subsample of the valid points in the section plane about
+  // `origin`; returns their number.
+  std::size_t sampleSection(const RingScan& ring, const CrossSection& section,
+                            std::size_t validCount, const Eigen::Vector3d& origin);
+  // Robust circle, then Gauss-Newton of the oval; fills the section's radius, harmonics,
+  // inliers and RMS and `centre` (section plane, about the sample origin). False: no fit.
+  bool fitOval(std::size_t n, CrossSection& section, Eigen::Vector2d& centre);
+  // Each valid point's clock, radius and deviations; invalidates gross outliers. Returns the
+  // points left valid.
+  std::size_t measurePoints(RingScan& ring, const CrossSection& section) const;
 
   CrossSectionOptions options_;
   std::vector<float> u_;
