@@ -61,6 +61,75 @@ bool classifyPair(const ViewReport& firstView, const ViewReport& secondView, Cam
   return true;
 }
 
+// `used` without the positions `outliers` lists.
+std::vector<std::size_t> withoutOutliers(const std::vector<std::size_t>& used,
+                                         const std::vector<std::size_t>& outliers) {
+  std::vector<std::size_t> kept;
+  for (std::size_t k = 0; k < used.size(); ++k) {
+    if (std::find(outliers.begin(), outliers.end(), k) == outliers.end()) kept.push_back(used[k]);
+  }
+  return kept;
+}
+
+// One cv::stereoCalibrate of the captures `used`, and each pair's combined RMS.
+struct PairSolution {
+  cv::Mat firstMatrix;
+  cv::Mat firstDistortion;
+  cv::Mat secondMatrix;
+  cv::Mat secondDistortion;
+  cv::Mat rotation;
+  cv::Mat translation;
+  double rmsPx = 0.0;
+  std::vector<double> pairRmsPx;
+};
+
+// Solves the pose of the second camera from the first with the captures `used`, each time
+// starting from the cameras' own calibrations, so that an outlier's pull on a refined lens
+// model does not outlive the outlier. Throws InputError when it does not converge.
+void solvePair(const std::vector<CaptureDetections>& captures, const StereoCalibration& result,
+               const CameraCalibration& firstCamera, const CameraCalibration& secondCamera,
+               const std::vector<cv::Point3f>& boardPoints, int flags,
+               const std::vector<std::size_t>& used, PairSolution& solution) {
+  std::vector<std::vector<cv::Point3f>> objectPoints(used.size(), boardPoints);
+  std::vector<std::vector<cv::Point2f>> firstPoints;
+  std::vector<std::vector<cv::Point2f>> secondPoints;
+  for (std::size_t i : used) {
+    firstPoints.push_back(toPoints(*captures[i].of(result.first)));
+    secondPoints.push_back(toPoints(*captures[i].of(result.second)));
+  }
+  cv::Mat essential;
+  cv::Mat fundamental;
+  cv::Mat viewErrors;
+  solution.firstMatrix = intrinsicMat(firstCamera.camera);
+  solution.firstDistortion = distortionMat(firstCamera.camera);
+  solution.secondMatrix = intrinsicMat(secondCamera.camera);
+  solution.secondDistortion = distortionMat(secondCamera.camera);
+  try {
+    solution.rmsPx = cv::stereoCalibrate(
+        objectPoints, firstPoints, secondPoints, solution.firstMatrix, solution.firstDistortion,
+        solution.secondMatrix, solution.secondDistortion,
+        cv::Size(firstCamera.camera.widthPx, firstCamera.camera.heightPx), solution.rotation,
+        solution.translation, essential, fundamental, viewErrors, flags,
+        cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, DBL_EPSILON));
+  } catch (const cv::Exception& error) {
+    throw InputError(pairName(result.first, result.second) +
+                     ": the pose did not converge (OpenCV: " + error.err + ")");
+  }
+  if (!cv::checkRange(solution.rotation) || !cv::checkRange(solution.translation) ||
+      !std::isfinite(solution.rmsPx)) {
+    throw InputError(pairName(result.first, result.second) +
+                     ": the pose diverged (non-finite); check that the captures are "
+                     "synchronised pairs of the same board pose");
+  }
+  // perViewErrors holds each camera's RMS for the pair; the pair's RMS combines both.
+  solution.pairRmsPx.clear();
+  for (int k = 0; k < viewErrors.rows; ++k) {
+    const double a = viewErrors.at<double>(k, 0);
+    const double b = viewErrors.at<double>(k, 1);
+    solution.pairRmsPx.push_back(std::sqrt(0.5 * (a * a + b * b)));
+  }
+}
+
 }  // namespace
 
 StereoCalibration calibrateStereoPair(const std::vector<CaptureDetections>& captures,
@@ -96,74 +165,34 @@ StereoCalibration calibrateStereoPair(const std::vector<CaptureDetections>& capt
         "), at least " + std::to_string(options.minViews) + " are needed");
   }
 
+  // Solve, drop outlier pairs and solve again, at most four times.
   const bool refine = intrinsics == PairIntrinsics::Refined;
   const int flags = refine ? cv::CALIB_USE_INTRINSIC_GUESS : cv::CALIB_FIX_INTRINSIC;
-  cv::Mat firstMatrix;
-  cv::Mat firstDistortion;
-  cv::Mat secondMatrix;
-  cv::Mat secondDistortion;
   const std::vector<cv::Point3f> boardPoints = boardObjectPoints(board);
-  cv::Mat rotation;
-  cv::Mat translation;
-  std::vector<double> pairRmsPx;
+  PairSolution solution;
   for (int round = 0;; ++round) {
-    std::vector<std::vector<cv::Point3f>> objectPoints(used.size(), boardPoints);
-    std::vector<std::vector<cv::Point2f>> firstPoints;
-    std::vector<std::vector<cv::Point2f>> secondPoints;
-    for (std::size_t i : used) {
-      firstPoints.push_back(toPoints(*captures[i].of(result.first)));
-      secondPoints.push_back(toPoints(*captures[i].of(result.second)));
-    }
-    cv::Mat essential;
-    cv::Mat fundamental;
-    cv::Mat viewErrors;
-    // Every round starts again from the cameras' own calibrations, so that an outlier's pull on
-    // a refined lens model does not outlive the outlier.
-    firstMatrix = intrinsicMat(firstCamera.camera);
-    firstDistortion = distortionMat(firstCamera.camera);
-    secondMatrix = intrinsicMat(secondCamera.camera);
-    secondDistortion = distortionMat(secondCamera.camera);
-    try {
-      result.rmsPx = cv::stereoCalibrate(
-          objectPoints, firstPoints, secondPoints, firstMatrix, firstDistortion, secondMatrix,
-          secondDistortion, cv::Size(firstCamera.camera.widthPx, firstCamera.camera.heightPx),
-          rotation, translation, essential, fundamental, viewErrors, flags,
-          cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, DBL_EPSILON));
-    } catch (const cv::Exception& error) {
-      throw InputError(pairName(result.first, result.second) +
-                       ": the pose did not converge (OpenCV: " + error.err + ")");
-    }
-    if (!cv::checkRange(rotation) || !cv::checkRange(translation) || !std::isfinite(result.rmsPx)) {
-      throw InputError(pairName(result.first, result.second) +
-                       ": the pose diverged (non-finite); check that the captures are "
-                       "synchronised pairs of the same board pose");
-    }
-    // perViewErrors holds each camera's RMS for the pair; the pair's RMS combines both.
-    pairRmsPx.clear();
-    for (int k = 0; k < viewErrors.rows; ++k) {
-      const double a = viewErrors.at<double>(k, 0);
-      const double b = viewErrors.at<double>(k, 1);
-      pairRmsPx.push_back(std::sqrt(0.5 * (a * a + b * b)));
-    }
+    solvePair(captures, result, firstCamera, secondCamera, boardPoints, flags, used, solution);
     if (round >= 4) break;
     const std::vector<std::size_t> outliers =
-        findOutliers(pairRmsPx, options, static_cast<int>(used.size()));
+        findOutliers(solution.pairRmsPx, options, static_cast<int>(used.size()));
     if (outliers.empty()) break;
-    for (std::size_t k : outliers) markOutlier(result.views[used[k]], pairRmsPx, k, options);
-    std::vector<std::size_t> kept;
-    for (std::size_t k = 0; k < used.size(); ++k) {
-      if (std::find(outliers.begin(), outliers.end(), k) == outliers.end()) kept.push_back(used[k]);
+    for (std::size_t k : outliers) {
+      markOutlier(result.views[used[k]], solution.pairRmsPx, k, options);
     }
-    used = kept;
+    used = withoutOutliers(used, outliers);
   }
-  cv::cv2eigen(rotation, result.secondFromFirst.rotation);
-  result.secondFromFirst.translation = {translation.at<double>(0), translation.at<double>(1),
-                                        translation.at<double>(2)};
-  for (std::size_t k = 0; k < used.size(); ++k) result.views[used[k]].rmsPx = pairRmsPx[k];
+  result.rmsPx = solution.rmsPx;
+  cv::cv2eigen(solution.rotation, result.secondFromFirst.rotation);
+  result.secondFromFirst.translation = {solution.translation.at<double>(0),
+                                        solution.translation.at<double>(1),
+                                        solution.translation.at<double>(2)};
+  for (std::size_t k = 0; k < used.size(); ++k) result.views[used[k]].rmsPx = solution.pairRmsPx[k];
   result.pairsUsed = static_cast<int>(used.size());
   result.refinedIntrinsics = refine;
-  result.firstCamera = withIntrinsics(firstCamera.camera, firstMatrix, firstDistortion);
-  result.secondCamera = withIntrinsics(secondCamera.camera, secondMatrix, secondDistortion);
+  result.firstCamera =
+      withIntrinsics(firstCamera.camera, solution.firstMatrix, solution.firstDistortion);
+  result.secondCamera =
+      withIntrinsics(secondCamera.camera, solution.secondMatrix, solution.secondDistortion);
   return result;
 }
 
