@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <charconv>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -199,12 +200,56 @@ class CrossChecks {
 
   void endpoint(std::string_view key, const std::string& endpoint, bool optional) const {
     if (optional && endpoint.empty()) return;
-    require(endpoint.find("://") != std::string::npos, key,
+    const std::string got = ", got \"" + endpoint + "\"";
+    const std::size_t schemeEnd = endpoint.find("://");
+    require(schemeEnd != std::string::npos, key,
             "must be a ZeroMQ endpoint such as \"tcp://*:5560\" or \"ipc:///run/pipescan/ring\"" +
-                std::string(optional ? " (or \"\" for none)" : "") + ", got \"" + endpoint + "\"");
+                std::string(optional ? " (or \"\" for none)" : "") + got);
+    const std::string_view scheme = std::string_view(endpoint).substr(0, schemeEnd);
+    const std::string_view address = std::string_view(endpoint).substr(schemeEnd + 3);
+    if (scheme == "tcp") {
+      tcpAddress(key, address, got);
+    } else if (scheme == "ipc") {
+      require(!address.empty(), key,
+              "must name a socket file after \"ipc://\" (e.g. \"ipc:///run/pipescan/ring\")" + got);
+      require(address.size() <= kMaxIpcPathBytes, key,
+              "must have an ipc path of at most " + std::to_string(kMaxIpcPathBytes) +
+                  " bytes (a Unix socket address holds no more), got " +
+                  std::to_string(address.size()) + " bytes in \"" + endpoint + "\"");
+    } else {
+      // inproc, pgm and the others cannot serve a station in another process over the tether.
+      require(false, key,
+              "must use the transport tcp:// (the tether) or ipc:// (this machine)" + got);
+    }
   }
 
  private:
+  // A socket path in sockaddr_un::sun_path (108 bytes with the terminating NUL); ZeroMQ
+  // refuses longer ones only when binding.
+  static constexpr std::size_t kMaxIpcPathBytes = 107;
+
+  // ZeroMQ parses "HOST:PORT" itself but keeps the port's low 16 bits (tcp://*:99999 listens
+  // on 34463), so the port is checked here.
+  void tcpAddress(std::string_view key, std::string_view address, const std::string& got) const {
+    const std::size_t colon = address.rfind(':');
+    require(colon != std::string_view::npos, key,
+            "must end in :PORT after the interface (\"tcp://*:5560\")" + got);
+    const std::string_view host = address.substr(0, colon);
+    const std::string_view port = address.substr(colon + 1);
+    require(!host.empty(), key,
+            "must name the interface before :PORT (\"tcp://*:5560\" for every interface, "
+            "\"tcp://127.0.0.1:5560\" for this machine only)" +
+                got);
+    if (port == "*") return;  // a port the system picks (the daemon logs the one bound)
+    unsigned value = 0;
+    const auto [end, error] = std::from_chars(port.data(), port.data() + port.size(), value);
+    const bool isPort = !port.empty() && error == std::errc() && end == port.data() + port.size() &&
+                        value >= 1 && value <= 65535;
+    require(isPort, key,
+            "must have a TCP port 1..65535 (or * for one the system picks), got \"" +
+                std::string(port) + "\" in \"tcp://" + std::string(address) + "\"");
+  }
+
   const ReadContext& context_;
 };
 
@@ -304,6 +349,13 @@ DaemonConfig parseDaemonConfig(std::string_view text, const std::string& fileNam
 
 DaemonConfig loadDaemonConfig(const std::filesystem::path& file,
                               const std::vector<std::string>& overrides) {
+  // An ifstream opens a directory and reads it as empty, which would pass for the defaults.
+  std::error_code error;
+  if (std::filesystem::is_directory(file, error)) {
+    throw InputError(file.string() +
+                     ": is a directory, expected a TOML file; pass the config file itself with "
+                     "--config FILE (config/pipescand.toml is the robot's)");
+  }
   std::ifstream stream(file, std::ios::binary);
   if (!stream) {
     throw InputError(file.string() + ": cannot read the config file (" + std::strerror(errno) +

@@ -3,6 +3,7 @@
 #include "config_test_text.h"
 #include "pipescan/common/input_error.h"
 #include "pipescan/config/daemon_config.h"
+#include "support/temp_dir.h"
 
 namespace pipescan::config {
 namespace {
@@ -151,6 +152,62 @@ TEST_CASE("tether endpoints must be ZeroMQ endpoints and distinct", "[config]") 
         "\"tcp://*:5560\")");
 }
 
+TEST_CASE("a tcp endpoint needs an interface and a port 1..65535 or *", "[config]") {
+  // ZeroMQ would keep the port's low 16 bits: tcp://*:99999 would listen on 34463.
+  CHECK(configError("[tether]\nendpoint = \"tcp://*:99999\"\n") ==
+        "test.toml:2:12: tether.endpoint must have a TCP port 1..65535 (or * for one the system "
+        "picks), got \"99999\" in \"tcp://*:99999\"");
+  CHECK(configError("[tether]\ncontrol_endpoint = \"tcp://127.0.0.1:0\"\n") ==
+        "test.toml:2:20: tether.control_endpoint must have a TCP port 1..65535 (or * for one the "
+        "system picks), got \"0\" in \"tcp://127.0.0.1:0\"");
+  CHECK_THAT(configError("[tether]\nendpoint = \"tcp://*:65536\"\n"),
+             Catch::Contains("got \"65536\""));
+  CHECK_THAT(configError("[tether]\nendpoint = \"tcp://*:-1\"\n"), Catch::Contains("got \"-1\""));
+  CHECK_THAT(configError("[tether]\nendpoint = \"tcp://*:55a0\"\n"),
+             Catch::Contains("got \"55a0\""));
+  CHECK_THAT(configError("[tether]\nendpoint = \"tcp://*:\"\n"), Catch::Contains("got \"\" in"));
+  CHECK_THAT(configError("[tether]\nendpoint = \"tcp://*:18446744073709551617\"\n"),
+             Catch::Contains("TCP port 1..65535"));
+  CHECK(configError("[tether]\nendpoint = \"tcp://:5560\"\n") ==
+        "test.toml:2:12: tether.endpoint must name the interface before :PORT (\"tcp://*:5560\" "
+        "for every interface, \"tcp://127.0.0.1:5560\" for this machine only), got "
+        "\"tcp://:5560\"");
+  CHECK(configError("[tether]\nendpoint = \"tcp://localhost\"\n") ==
+        "test.toml:2:12: tether.endpoint must end in :PORT after the interface (\"tcp://*:5560\"), "
+        "got \"tcp://localhost\"");
+  // An override names itself, like every other key.
+  CHECK(configError("", {"tether.control_endpoint=\"tcp://*:70000\""}) ==
+        "--set tether.control_endpoint=\"tcp://*:70000\": tether.control_endpoint must have a "
+        "TCP port 1..65535 (or * for one the system picks), got \"70000\" in \"tcp://*:70000\"");
+
+  // The edges and the forms ZeroMQ binds.
+  for (const char* good :
+       {"tcp://*:1", "tcp://*:65535", "tcp://127.0.0.1:*", "tcp://[::1]:5560", "tcp://eth0:5560"}) {
+    INFO(good);
+    CHECK(configError(std::string("[tether]\nendpoint = \"") + good + "\"\n").empty());
+  }
+}
+
+TEST_CASE("an ipc endpoint needs a socket path that fits a Unix socket address", "[config]") {
+  CHECK(configError("[tether]\nendpoint = \"ipc://\"\n") ==
+        "test.toml:2:12: tether.endpoint must name a socket file after \"ipc://\" (e.g. "
+        "\"ipc:///run/pipescan/ring\"), got \"ipc://\"");
+  const std::string longest = "/" + std::string(106, 'p');
+  CHECK(configError("[tether]\nendpoint = \"ipc://" + longest + "\"\n").empty());
+  CHECK_THAT(configError("[tether]\ncontrol_endpoint = \"ipc://" + longest + "q\"\n"),
+             Catch::StartsWith("test.toml:2:20: tether.control_endpoint must have an ipc path of "
+                               "at most 107 bytes (a Unix socket address holds no more), got 108 "
+                               "bytes in \"ipc:///ppp"));
+}
+
+TEST_CASE("an endpoint of another transport is refused", "[config]") {
+  CHECK(configError("[tether]\nendpoint = \"tpc://*:5560\"\n") ==
+        "test.toml:2:12: tether.endpoint must use the transport tcp:// (the tether) or ipc:// "
+        "(this machine), got \"tpc://*:5560\"");
+  CHECK_THAT(configError("[tether]\ncontrol_endpoint = \"inproc://control\"\n"),
+             Catch::Contains("tether.control_endpoint must use the transport tcp://"));
+}
+
 TEST_CASE("an enabled recorder needs a directory", "[config]") {
   CHECK(configError("[recorder]\ndirectory = \"\"\n") ==
         "test.toml:2:13: recorder.directory must be set when recorder.enabled = true, got \"\"");
@@ -164,6 +221,17 @@ TEST_CASE("a missing file is named with what to do", "[config]") {
   } catch (const InputError& error) {
     CHECK_THAT(error.what(), Catch::StartsWith("/nonexistent/pipescand.toml: cannot read the "
                                                "config file (No such file or directory)"));
+  }
+}
+
+TEST_CASE("a directory given as the config file is refused by name", "[config]") {
+  const pipescan::testing::TempDir directory("pipescan-config-dir");
+  try {
+    loadDaemonConfig(directory.path());
+    FAIL("a directory was read as an empty config");
+  } catch (const InputError& error) {
+    CHECK_THAT(error.what(), Catch::StartsWith(directory.path().string() +
+                                               ": is a directory, expected a TOML file"));
   }
 }
 

@@ -138,7 +138,8 @@ struct ThreadsConfig {
   bool operator==(const ThreadsConfig&) const = default;
 };
 
-/// [tether]: ZeroMQ.
+/// [tether]: ZeroMQ. Both endpoints are "tcp://HOST:PORT" (HOST non-empty, PORT 1..65535 or
+/// "*" for a system-picked port) or "ipc://PATH" (PATH 1..107 bytes, a Unix socket address).
 struct TetherConfig {
   std::string endpoint = "tcp://*:5560";         ///< endpoint: the PUB socket (ring, status, mark).
   std::string controlEndpoint = "tcp://*:5561";  ///< control_endpoint: REP socket; "" = none.
@@ -201,8 +202,10 @@ struct DaemonConfig {
 /// Throws InputError with one message "WHERE: WHAT", WHERE being FILE:LINE:COLUMN of the value
 /// (or FILE alone for a missing key, or "--set KEY=VALUE" for an override), for: a syntax error
 /// (toml++'s description), an unknown table or key (with the table's closest known key), a
-/// wrong type, a value out of range or not among the listed values, and inconsistent values
-/// (equal encoder lines, a "fifo" thread without priority 1..99, a source without what it needs).
+/// wrong type, a value out of range or not among the listed values, a tether endpoint ZeroMQ
+/// would not bind as written (see TetherConfig), and inconsistent values (equal encoder lines, a
+/// "fifo" thread without priority 1..99, a source without what it needs). `file` being a
+/// directory is an InputError too (an ifstream would read it as an empty file).
 /// Pure function of its inputs and the current directory; thread-safe.
 DaemonConfig loadDaemonConfig(const std::filesystem::path& file,
                               const std::vector<std::string>& overrides = {});
