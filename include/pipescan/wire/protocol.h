@@ -10,8 +10,8 @@ namespace pipescan::wire {
 /// rejects another major version and accepts any minor version of its own major (it ignores
 /// fields it does not know). Compatible additions raise the minor, anything else the major.
 inline constexpr std::uint32_t kVersionMajor = 1;
-inline constexpr std::uint32_t kVersionMinor =
-    2;  // 1.1: Status.nominal_diameter_mm; 1.2: RawFrameSet
+/// 1.1: Status.nominal_diameter_mm; 1.2: RawFrameSet; 1.3: BackfillRequest and BackfillResponse.
+inline constexpr std::uint32_t kVersionMinor = 3;
 
 /// ZeroMQ PUB topics, the first frame of each multipart [topic][payload] message and the MCAP
 /// channel topics. ZeroMQ subscriptions match by prefix, so no topic is a prefix of another
