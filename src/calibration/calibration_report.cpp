@@ -26,7 +26,8 @@ void appendViews(std::string& text, const std::vector<ViewReport>& views) {
   for (const ViewReport& view : views) {
     if (view.status == ViewStatus::NoImage) continue;
     if (view.status == ViewStatus::Used) {
-      text += formatText("    %-16s used      %6.3f px\n", view.name.c_str(), view.rmsPx);
+      text += formatText("    %-16s used      %6s px\n", view.name.c_str(),
+                         numberText(view.rmsPx, 3).c_str());
     } else {
       text += formatText("    %-16s rejected  %s: %s\n", view.name.c_str(), toString(view.status),
                          view.detail.c_str());
@@ -36,17 +37,21 @@ void appendViews(std::string& text, const std::vector<ViewReport>& views) {
 
 void appendCamera(std::string& text, const CameraCalibration& calibration) {
   const geometry::CameraModel& camera = calibration.camera;
-  text += formatText("%s camera, %dx%d: %d views used, RMS reprojection error %.3f px\n",
+  text += formatText("%s camera, %dx%d: %d views used, RMS reprojection error %s px\n",
                      cameraName(calibration.role), camera.widthPx, camera.heightPx,
-                     calibration.viewsUsed, calibration.rmsPx);
+                     calibration.viewsUsed, numberText(calibration.rmsPx, 3).c_str());
   const auto& s = calibration.sigma;
-  text += formatText("  fx %.2f +- %.2f  fy %.2f +- %.2f  cx %.2f +- %.2f  cy %.2f +- %.2f px\n",
-                     camera.fx, s[0], camera.fy, s[1], camera.cx, s[2], camera.cy, s[3]);
+  text += formatText("  fx %s +- %s  fy %s +- %s  cx %s +- %s  cy %s +- %s px\n",
+                     numberText(camera.fx, 2).c_str(), numberText(s[0], 2).c_str(),
+                     numberText(camera.fy, 2).c_str(), numberText(s[1], 2).c_str(),
+                     numberText(camera.cx, 2).c_str(), numberText(s[2], 2).c_str(),
+                     numberText(camera.cy, 2).c_str(), numberText(s[3], 2).c_str());
   const geometry::Distortion& d = camera.distortion;
-  text +=
-      formatText("  k1 %.5f  k2 %.5f  p1 %.6f  p2 %.6f  k3 %.6f\n", d.k1, d.k2, d.p1, d.p2, d.k3);
-  text += formatText("  coverage: corners in %.0f %% of the image\n",
-                     calibration.coverage.coveredPct());
+  text += formatText("  k1 %s  k2 %s  p1 %s  p2 %s  k3 %s\n", numberText(d.k1, 5).c_str(),
+                     numberText(d.k2, 5).c_str(), numberText(d.p1, 6).c_str(),
+                     numberText(d.p2, 6).c_str(), numberText(d.k3, 6).c_str());
+  text += formatText("  coverage: corners in %s %% of the image\n",
+                     numberText(calibration.coverage.coveredPct(), 0).c_str());
   const std::string map = calibration.coverage.map();
   std::size_t start = 0;
   while (start < map.size()) {
@@ -61,15 +66,18 @@ void appendCamera(std::string& text, const CameraCalibration& calibration) {
 
 void appendLens(std::string& text, const char* name, const geometry::CameraModel& camera) {
   const geometry::Distortion& d = camera.distortion;
-  text += formatText(
-      "    %-8s fx %.2f  fy %.2f  cx %.2f  cy %.2f px;  k1 %.5f  k2 %.5f  p1 %.6f  "
-      "p2 %.6f  k3 %.6f\n",
-      name, camera.fx, camera.fy, camera.cx, camera.cy, d.k1, d.k2, d.p1, d.p2, d.k3);
+  text += formatText("    %-8s fx %s  fy %s  cx %s  cy %s px;  k1 %s  k2 %s  p1 %s  p2 %s  k3 %s\n",
+                     name, numberText(camera.fx, 2).c_str(), numberText(camera.fy, 2).c_str(),
+                     numberText(camera.cx, 2).c_str(), numberText(camera.cy, 2).c_str(),
+                     numberText(d.k1, 5).c_str(), numberText(d.k2, 5).c_str(),
+                     numberText(d.p1, 6).c_str(), numberText(d.p2, 6).c_str(),
+                     numberText(d.k3, 6).c_str());
 }
 
 void appendPair(std::string& text, const StereoCalibration& pair) {
-  text += formatText("%s / %s pair: %d captures used, RMS reprojection error %.3f px\n",
-                     cameraName(pair.first), cameraName(pair.second), pair.pairsUsed, pair.rmsPx);
+  text += formatText("%s / %s pair: %d captures used, RMS reprojection error %s px\n",
+                     cameraName(pair.first), cameraName(pair.second), pair.pairsUsed,
+                     numberText(pair.rmsPx, 3).c_str());
   if (pair.refinedIntrinsics) {
     text += "  both cameras refined with the pair (these are written to the rig):\n";
     appendLens(text, cameraName(pair.first), pair.firstCamera);
@@ -77,10 +85,11 @@ void appendPair(std::string& text, const StereoCalibration& pair) {
   }
   const Eigen::Vector3d& t = pair.secondFromFirst.translation;
   const Eigen::Vector3d angles = yawPitchRollDeg(pair.secondFromFirst.rotation);
-  text += formatText("  baseline %.3f mm  T (%.3f, %.3f, %.3f) mm\n", pair.baselineMm(), t.x(),
-                     t.y(), t.z());
-  text +=
-      formatText("  R: yaw %.3f  pitch %.3f  roll %.3f deg\n", angles.x(), angles.y(), angles.z());
+  text += formatText("  baseline %s mm  T (%s, %s, %s) mm\n",
+                     numberText(pair.baselineMm(), 3).c_str(), numberText(t.x(), 3).c_str(),
+                     numberText(t.y(), 3).c_str(), numberText(t.z(), 3).c_str());
+  text += formatText("  R: yaw %s  pitch %s  roll %s deg\n", numberText(angles.x(), 3).c_str(),
+                     numberText(angles.y(), 3).c_str(), numberText(angles.z(), 3).c_str());
   appendViews(text, pair.views);
 }
 

@@ -6,7 +6,12 @@
 
 namespace pipescan::calibration {
 
-/// The printf-formatted text (at most 511 characters; longer text is cut).
+/// The printf-formatted text, whole (however long; nothing is cut).
 std::string formatText(const char* pattern, ...) __attribute__((format(printf, 1, 2)));
+
+/// A number of the calibration report: appendFiniteNumber's text (fixed-point with `decimals`,
+/// scientific from 1e15 on, no "-0"), or "n/a" for NaN and infinities. Use it with "%s" rather
+/// than "%.3f", which would print 300 digits for 1e300 and "nan" for a failed solve.
+std::string numberText(double value, int decimals);
 
 }  // namespace pipescan::calibration
