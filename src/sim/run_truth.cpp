@@ -98,8 +98,10 @@ void TruthCsvWriter::write(const FrameTruth& t) {
 
 }  // namespace detail
 
-RunTruth loadTruth(const std::filesystem::path& runDirectory) {
-  const std::filesystem::path yamlPath = runDirectory / "truth.yaml";
+namespace {
+
+// Opens RUN/truth.yaml for reading; InputError naming it when it is missing or unreadable.
+cv::FileStorage openTruthYaml(const std::filesystem::path& yamlPath) {
   const std::string file = yamlPath.string();
   if (!std::filesystem::is_regular_file(yamlPath)) {
     throw InputError(file + ": not found (is this a simulated RUN?)");
@@ -111,7 +113,12 @@ RunTruth loadTruth(const std::filesystem::path& runDirectory) {
     throw InputError(file + ": not valid FileStorage YAML: " + error.msg);
   }
   if (!fs.isOpened()) throw InputError(file + ": cannot be read");
-  const cv::FileNode root = fs.root();
+  return fs;
+}
+
+// The scenario of truth.yaml with its true laser plane (rig.yaml may not carry it).
+ScenarioParams readTruthScenario(const cv::FileNode& root, const std::string& file,
+                                 const std::filesystem::path& runDirectory) {
   if (!root["truth_version"].isInt() || static_cast<int>(root["truth_version"]) != 1) {
     throw InputError(file + ": key 'truth_version' must be 1");
   }
@@ -132,7 +139,11 @@ RunTruth loadTruth(const std::filesystem::path& runDirectory) {
                                         readNumber(planeNode[3], file, "true_laser_plane"));
   params.rig.laserPlane.reset();
   if (params.laser.writePlaneToRig) params.rig.laserPlane = params.laser.planeInRig;
+  return params;
+}
 
+// Every defect of truth.yaml, generated pits included.
+std::vector<Defect> readTruthDefects(const cv::FileNode& root, const std::string& file) {
   std::vector<Defect> defects;
   const cv::FileNode defectNodes = root["defects"];
   if (!defectNodes.isSeq() && !defectNodes.empty()) {
@@ -152,11 +163,48 @@ RunTruth loadTruth(const std::filesystem::path& runDirectory) {
     d.peakMm = readNumber(node["peak_mm"], file, where + ".peak_mm");
     defects.push_back(d);
   }
-  PipeModel pipe(params.pipe.nominalDiameterMm, params.pipe.ovalityPct, params.pipe.ovalityAxisDeg,
-                 std::move(defects), params.harsh.waterDepthMm);
-  const double firstRing = readNumber(root["first_ring_axial_mm"], file, "first_ring_axial_mm");
+  return defects;
+}
 
-  const std::filesystem::path csvPath = runDirectory / "truth.csv";
+// One truth.csv row (row counts from 1 after the header).
+FrameTruth parseTruthRow(const std::string& line, const std::string& csvFile, long row) {
+  std::vector<double> values;
+  std::stringstream cells(line);
+  std::string cell;
+  while (std::getline(cells, cell, ',')) {
+    errno = 0;
+    char* end = nullptr;
+    const double value = std::strtod(cell.c_str(), &end);
+    if (errno != 0 || end == cell.c_str() || *end != '\0') {
+      throw InputError(csvFile + " row " + std::to_string(row) + ": '" + cell +
+                       "' is not a number");
+    }
+    values.push_back(value);
+  }
+  if (values.size() != 15) {
+    throw InputError(csvFile + " row " + std::to_string(row) + ": expected 15 columns, got " +
+                     std::to_string(values.size()));
+  }
+  FrameTruth t;
+  t.index = static_cast<std::int64_t>(values[0]);
+  t.timestampNs = static_cast<std::int64_t>(values[1]);
+  t.pathMm = values[2];
+  t.encoderCounts = static_cast<std::int64_t>(values[3]);
+  t.distanceMm = values[4];
+  t.ringAxialMm = values[5];
+  t.yawDeg = values[6];
+  t.pitchDeg = values[7];
+  t.rollDeg = values[8];
+  t.pipeFromRig.rotation = geometry::rotationFromYawPitchRoll(t.yawDeg, t.pitchDeg, t.rollDeg);
+  t.pipeFromRig.translation = Eigen::Vector3d(values[9], values[10], values[11]);
+  t.laserOn = values[12] != 0.0;
+  t.meanDiameterMm = values[13];
+  t.meanDiameterWithDefectsMm = values[14];
+  return t;
+}
+
+// Every row of RUN/truth.csv.
+std::vector<FrameTruth> readTruthCsv(const std::filesystem::path& csvPath) {
   std::ifstream csv(csvPath);
   if (!csv) throw InputError(csvPath.string() + ": not found");
   std::string line;
@@ -166,40 +214,23 @@ RunTruth loadTruth(const std::filesystem::path& runDirectory) {
   std::vector<FrameTruth> frames;
   for (long row = 1; std::getline(csv, line); ++row) {
     if (line.empty()) continue;
-    std::vector<double> values;
-    std::stringstream cells(line);
-    std::string cell;
-    while (std::getline(cells, cell, ',')) {
-      errno = 0;
-      char* end = nullptr;
-      const double value = std::strtod(cell.c_str(), &end);
-      if (errno != 0 || end == cell.c_str() || *end != '\0') {
-        throw InputError(csvPath.string() + " row " + std::to_string(row) + ": '" + cell +
-                         "' is not a number");
-      }
-      values.push_back(value);
-    }
-    if (values.size() != 15) {
-      throw InputError(csvPath.string() + " row " + std::to_string(row) +
-                       ": expected 15 columns, got " + std::to_string(values.size()));
-    }
-    FrameTruth t;
-    t.index = static_cast<std::int64_t>(values[0]);
-    t.timestampNs = static_cast<std::int64_t>(values[1]);
-    t.pathMm = values[2];
-    t.encoderCounts = static_cast<std::int64_t>(values[3]);
-    t.distanceMm = values[4];
-    t.ringAxialMm = values[5];
-    t.yawDeg = values[6];
-    t.pitchDeg = values[7];
-    t.rollDeg = values[8];
-    t.pipeFromRig.rotation = geometry::rotationFromYawPitchRoll(t.yawDeg, t.pitchDeg, t.rollDeg);
-    t.pipeFromRig.translation = Eigen::Vector3d(values[9], values[10], values[11]);
-    t.laserOn = values[12] != 0.0;
-    t.meanDiameterMm = values[13];
-    t.meanDiameterWithDefectsMm = values[14];
-    frames.push_back(t);
+    frames.push_back(parseTruthRow(line, csvPath.string(), row));
   }
+  return frames;
+}
+
+}  // namespace
+
+RunTruth loadTruth(const std::filesystem::path& runDirectory) {
+  const std::filesystem::path yamlPath = runDirectory / "truth.yaml";
+  const std::string file = yamlPath.string();
+  const cv::FileStorage fs = openTruthYaml(yamlPath);
+  const cv::FileNode root = fs.root();
+  const ScenarioParams params = readTruthScenario(root, file, runDirectory);
+  PipeModel pipe(params.pipe.nominalDiameterMm, params.pipe.ovalityPct, params.pipe.ovalityAxisDeg,
+                 readTruthDefects(root, file), params.harsh.waterDepthMm);
+  const double firstRing = readNumber(root["first_ring_axial_mm"], file, "first_ring_axial_mm");
+  std::vector<FrameTruth> frames = readTruthCsv(runDirectory / "truth.csv");
   return RunTruth{params, std::move(pipe), std::move(frames), firstRing};
 }
 

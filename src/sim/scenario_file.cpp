@@ -139,11 +139,10 @@ void applyDefect(const Section& parent, const cv::FileNode& node, const std::str
   section.apply(node);
 }
 
-}  // namespace
-
-void detail::readScenario(ScenarioParams& params, const cv::FileNode& root, const std::string& file,
-                          const std::filesystem::path& folder) {
-  Section top(file, "");
+// The keys of each section, bound to the fields they set. Every Section must outlive the apply()
+// of the top level: the parent sections' handlers refer to their children.
+void bindTopLevel(Section& top, ScenarioParams& params, const std::string& file,
+                  const std::filesystem::path& folder) {
   top.on("name",
          [&](const cv::FileNode& n, const std::string& w) { params.name = top.text(n, w); });
   top.on("description",
@@ -170,26 +169,52 @@ void detail::readScenario(ScenarioParams& params, const cv::FileNode& root, cons
     params.rig = io::loadRig(rigPath);
     params.rigName = "file";
   });
+}
 
-  Section laser(file, "laser");
+void bindLaser(Section& laser, LaserParams& laserParams, const std::string& file) {
   laser.on("plane", [&](const cv::FileNode& n, const std::string& w) {
     const std::vector<double> v = laser.numbers(n, w, 4);
     if (!(std::hypot(v[0], v[1], v[2]) > 1e-9)) {
       throw InputError(file + ": key '" + w + "' has a zero normal");
     }
-    params.laser.planeInRig = geometry::Plane::fromCoefficients(v[0], v[1], v[2], v[3]);
+    laserParams.planeInRig = geometry::Plane::fromCoefficients(v[0], v[1], v[2], v[3]);
   });
   laser.on("emitter_mm", [&](const cv::FileNode& n, const std::string& w) {
     const std::vector<double> v = laser.numbers(n, w, 3);
-    params.laser.emitterInRigMm = Eigen::Vector3d(v[0], v[1], v[2]);
+    laserParams.emitterInRigMm = Eigen::Vector3d(v[0], v[1], v[2]);
   });
   laser.on("write_plane_to_rig", [&](const cv::FileNode& n, const std::string& w) {
-    params.laser.writePlaneToRig = laser.boolean(n, w);
+    laserParams.writePlaneToRig = laser.boolean(n, w);
   });
-  top.on("laser", [&](const cv::FileNode& n, const std::string&) { laser.apply(n); });
+}
 
-  PipeParams& pipe = params.pipe;
-  Section pipeSection(file, "pipe");
+void bindCorrosion(Section& corrosion, PipeParams& pipe) {
+  corrosion.on("pit_count", [&](const cv::FileNode& n, const std::string& w) {
+    pipe.corrosion.pitCount = static_cast<int>(corrosion.integer(n, w, 0, 100000));
+  });
+  bindNumber(corrosion, "axial_from_mm", pipe.corrosion.axialFromMm);
+  bindNumber(corrosion, "axial_to_mm", pipe.corrosion.axialToMm);
+  bindNumber(corrosion, "depth_min_mm", pipe.corrosion.depthMinMm, 0.0);
+  bindNumber(corrosion, "depth_max_mm", pipe.corrosion.depthMaxMm, 0.0);
+  bindNumber(corrosion, "radius_min_mm", pipe.corrosion.radiusMinMm, 0.1);
+  bindNumber(corrosion, "radius_max_mm", pipe.corrosion.radiusMaxMm, 0.1);
+}
+
+void bindLook(Section& look, PipeParams& pipe, const std::string& file) {
+  look.on("base_bgr", [&](const cv::FileNode& n, const std::string& w) {
+    const std::vector<double> v = look.numbers(n, w, 3);
+    for (std::size_t i = 0; i < 3; ++i) {
+      if (!(v[i] >= 0.0 && v[i] <= 255.0)) {
+        throw InputError(file + ": key '" + w + "' values must be in [0, 255]");
+      }
+    }
+    pipe.look.baseBgr = Eigen::Vector3d(v[0], v[1], v[2]);
+  });
+  bindNumber(look, "stain_amount", pipe.look.stainAmount, 0.0, 1.0);
+  bindNumber(look, "rust_amount", pipe.look.rustAmount, 0.0, 1.0);
+}
+
+void bindPipe(Section& pipeSection, Section& corrosion, Section& look, PipeParams& pipe) {
   bindNumber(pipeSection, "nominal_diameter_mm", pipe.nominalDiameterMm, 1.0, 10000.0);
   bindNumber(pipeSection, "ovality_pct", pipe.ovalityPct, 0.0, 19.999);
   bindNumber(pipeSection, "ovality_axis_deg", pipe.ovalityAxisDeg);
@@ -203,35 +228,12 @@ void detail::readScenario(ScenarioParams& params, const cv::FileNode& root, cons
     }
     pipe.defects = defects;
   });
-  Section corrosion(file, "pipe.corrosion");
-  corrosion.on("pit_count", [&](const cv::FileNode& n, const std::string& w) {
-    pipe.corrosion.pitCount = static_cast<int>(corrosion.integer(n, w, 0, 100000));
-  });
-  bindNumber(corrosion, "axial_from_mm", pipe.corrosion.axialFromMm);
-  bindNumber(corrosion, "axial_to_mm", pipe.corrosion.axialToMm);
-  bindNumber(corrosion, "depth_min_mm", pipe.corrosion.depthMinMm, 0.0);
-  bindNumber(corrosion, "depth_max_mm", pipe.corrosion.depthMaxMm, 0.0);
-  bindNumber(corrosion, "radius_min_mm", pipe.corrosion.radiusMinMm, 0.1);
-  bindNumber(corrosion, "radius_max_mm", pipe.corrosion.radiusMaxMm, 0.1);
   pipeSection.on("corrosion",
                  [&](const cv::FileNode& n, const std::string&) { corrosion.apply(n); });
-  Section look(file, "pipe.look");
-  look.on("base_bgr", [&](const cv::FileNode& n, const std::string& w) {
-    const std::vector<double> v = look.numbers(n, w, 3);
-    for (std::size_t i = 0; i < 3; ++i) {
-      if (!(v[i] >= 0.0 && v[i] <= 255.0)) {
-        throw InputError(file + ": key '" + w + "' values must be in [0, 255]");
-      }
-    }
-    pipe.look.baseBgr = Eigen::Vector3d(v[0], v[1], v[2]);
-  });
-  bindNumber(look, "stain_amount", pipe.look.stainAmount, 0.0, 1.0);
-  bindNumber(look, "rust_amount", pipe.look.rustAmount, 0.0, 1.0);
   pipeSection.on("look", [&](const cv::FileNode& n, const std::string&) { look.apply(n); });
-  top.on("pipe", [&](const cv::FileNode& n, const std::string&) { pipeSection.apply(n); });
+}
 
-  MotionParams& m = params.motion;
-  Section motion(file, "motion");
+void bindMotion(Section& motion, MotionParams& m) {
   bindNumber(motion, "speed_mm_s", m.speedMmPerS, 1e-3, 10000.0);
   bindNumber(motion, "offset_right_mm", m.offsetRightMm);
   bindNumber(motion, "offset_down_mm", m.offsetDownMm);
@@ -245,10 +247,9 @@ void detail::readScenario(ScenarioParams& params, const cv::FileNode& root, cons
   bindNumber(motion, "roll_drift_deg", m.rollDriftDeg);
   bindNumber(motion, "roll_drift_period_mm", m.rollDriftPeriodMm, 1.0);
   bindNumber(motion, "slip_noise_mm_per_sqrt_m", m.slipNoiseMmPerSqrtM, 0.0);
-  top.on("motion", [&](const cv::FileNode& n, const std::string&) { motion.apply(n); });
+}
 
-  ImagingParams& im = params.imaging;
-  Section imaging(file, "imaging");
+void bindImaging(Section& imaging, ImagingParams& im) {
   bindNumber(imaging, "laser_sigma_mm", im.laserSigmaMm, 0.05, 50.0);
   bindNumber(imaging, "laser_peak_min_dn", im.laserPeakMinDn, 0.0, 10000.0);
   bindNumber(imaging, "laser_peak_max_dn", im.laserPeakMaxDn, 0.0, 10000.0);
@@ -269,10 +270,9 @@ void detail::readScenario(ScenarioParams& params, const cv::FileNode& root, cons
   bindNumber(imaging, "rgb_blur_sigma_px", im.rgbBlurSigmaPx, 0.0, 5.0);
   bindNumber(imaging, "rgb_read_noise_dn", im.rgbReadNoiseDn, 0.0, 100.0);
   bindNumber(imaging, "rgb_gain_dn_per_electron", im.rgbGainDnPerElectron, 0.0, 100.0);
-  top.on("imaging", [&](const cv::FileNode& n, const std::string&) { imaging.apply(n); });
+}
 
-  HarshParams& h = params.harsh;
-  Section harsh(file, "harsh");
+void bindHarsh(Section& harsh, HarshParams& h) {
   bindNumber(harsh, "water_depth_mm", h.waterDepthMm, 0.0);
   bindNumber(harsh, "ghost_relative_intensity", h.ghostRelativeIntensity, 0.0, 10.0);
   bindNumber(harsh, "ghost_offset_mm", h.ghostOffsetMm);
@@ -286,8 +286,33 @@ void detail::readScenario(ScenarioParams& params, const cv::FileNode& root, cons
     }
     h.laserOffFrames = frames;
   });
-  top.on("harsh", [&](const cv::FileNode& n, const std::string&) { harsh.apply(n); });
+}
 
+}  // namespace
+
+void detail::readScenario(ScenarioParams& params, const cv::FileNode& root, const std::string& file,
+                          const std::filesystem::path& folder) {
+  Section top(file, "");
+  Section laser(file, "laser");
+  Section pipe(file, "pipe");
+  Section corrosion(file, "pipe.corrosion");
+  Section look(file, "pipe.look");
+  Section motion(file, "motion");
+  Section imaging(file, "imaging");
+  Section harsh(file, "harsh");
+  bindTopLevel(top, params, file, folder);
+  bindLaser(laser, params.laser, file);
+  bindCorrosion(corrosion, params.pipe);
+  bindLook(look, params.pipe, file);
+  bindPipe(pipe, corrosion, look, params.pipe);
+  bindMotion(motion, params.motion);
+  bindImaging(imaging, params.imaging);
+  bindHarsh(harsh, params.harsh);
+  top.on("laser", [&](const cv::FileNode& n, const std::string&) { laser.apply(n); });
+  top.on("pipe", [&](const cv::FileNode& n, const std::string&) { pipe.apply(n); });
+  top.on("motion", [&](const cv::FileNode& n, const std::string&) { motion.apply(n); });
+  top.on("imaging", [&](const cv::FileNode& n, const std::string&) { imaging.apply(n); });
+  top.on("harsh", [&](const cv::FileNode& n, const std::string&) { harsh.apply(n); });
   top.apply(root);
 }
 
