@@ -1,10 +1,12 @@
 #include "record/record_test_data.h"
 
+#include <algorithm>
 #include <fstream>
 #include <iterator>
 #include <stdexcept>
 
 #include "pipescan/record/crc32.h"
+#include "pipescan/record/mcap_writer.h"
 
 namespace pipescan::testing {
 
@@ -74,6 +76,88 @@ std::vector<std::uint8_t> fakeSchemaData(const std::string& name) {
   std::vector<std::uint8_t> data(name.begin(), name.end());
   data.insert(data.end(), {0x00, 0x01, 0x02, 0xFF});
   return data;
+}
+
+std::uint64_t RecordingLayout::messages() const {
+  std::uint64_t total = 0;
+  for (const ChunkLayout& chunk : chunks) {
+    total += chunk.messages;
+  }
+  return total;
+}
+
+const ChunkLayout* RecordingLayout::chunkAt(std::uint64_t offset) const {
+  for (const ChunkLayout& chunk : chunks) {
+    if (offset >= chunk.begin && offset < chunk.end) {
+      return &chunk;
+    }
+  }
+  return nullptr;
+}
+
+const char* countedTopic(std::uint64_t counter) {
+  return counter % 2 == 0 ? "/scan/ring" : "/scan/frames";
+}
+
+RecordingLayout writeCountedRecording(const std::filesystem::path& path, int chunks, int perChunk,
+                                      std::size_t payloadSpread, bool close) {
+  constexpr std::uint64_t kChunkHeadBytes = 9 + 40;  // record prefix + fixed fields
+  record::McapWriterOptions options;
+  options.chunkBytes = 4ull << 20;  // more than any test writes: chunks close on flush() only
+  options.chunkMaxAgeNs = 0;
+  options.syncEveryChunk = false;
+  RecordingLayout layout;
+  const auto writing = std::filesystem::path(path.string() + ".writing");
+  {
+    record::McapWriter writer(options);
+    const auto check = [&](bool ok, const char* what) {
+      if (!ok) {
+        throw std::runtime_error(std::string("writeCountedRecording: ") + what + ": " +
+                                 writer.error());
+      }
+    };
+    check(writer.open(writing), "open");
+    const std::uint16_t schema =
+        writer.addSchema("pipescan.RingScan", "protobuf", fakeSchemaData("ring"));
+    const std::uint16_t ring = writer.addChannel(schema, countedTopic(0), "protobuf");
+    const std::uint16_t frames = writer.addChannel(schema, countedTopic(1), "protobuf");
+    check(schema == 1 && ring == 1 && frames == 2, "ids");
+    layout.dataStart = writer.fileBytes();
+    std::uint64_t counter = 0;
+    for (int chunk = 0; chunk < chunks; ++chunk) {
+      ChunkLayout entry;
+      entry.begin = writer.fileBytes();
+      entry.firstCounter = counter;
+      for (int i = 0; i < perChunk; ++i, ++counter) {
+        const std::size_t bytes = 40 + (counter * 37) % (payloadSpread + 1);
+        check(writer.write(counter % 2 == 0 ? ring : frames, static_cast<std::uint32_t>(counter),
+                           1'000'000'000 + counter * 1000, 2'000'000'000 + counter,
+                           countedPayload(counter, bytes)),
+              "write");
+      }
+      entry.end = entry.begin + writer.pendingBytes();
+      check(writer.pendingBytes() > kChunkHeadBytes, "chunk size");
+      check(writer.flush(), "flush");
+      entry.indexEnd = writer.fileBytes();
+      entry.messages = static_cast<std::uint64_t>(perChunk);
+      layout.chunks.push_back(entry);
+    }
+    layout.dataEnd = writer.fileBytes();
+    if (close) {
+      check(writer.close(), "close");
+    } else {
+      // A copy of what is in the file now: the writer's destructor would close the original.
+      const auto bytes = readFileBytes(writing);
+      writeFileBytes(path, bytes);
+    }
+  }
+  if (close) {
+    std::filesystem::rename(writing, path);
+  } else {
+    std::filesystem::remove(writing);
+  }
+  layout.fileBytes = std::filesystem::file_size(path);
+  return layout;
 }
 
 }  // namespace pipescan::testing

@@ -345,7 +345,7 @@ TEST_CASE("a file cut at any byte reads back exactly the chunks before the cut",
             std::to_string(third.messagesBefore) + " messages before it are intact");
 }
 
-TEST_CASE("a corrupted chunk stops reading there, the chunks before it intact", "[record]") {
+TEST_CASE("a corrupted chunk is skipped, the chunks before and after it intact", "[record]") {
   TempDir dir("pipescan-record");
   const auto path = dir / "damaged.mcap";
   const auto layout = writeChunkedFile(path, 4, 5, 32);
@@ -356,13 +356,21 @@ TEST_CASE("a corrupted chunk stops reading there, the chunks before it intact", 
 
   const ReadBack back = readAll(path);
   CHECK_FALSE(back.report.complete);
-  CHECK(back.report.chunksRecovered == 1);
-  REQUIRE(back.messages.size() == 5);
-  CHECK(back.messages.back().counter == 4);
-  CHECK(back.report.unusableTailBytes == bytes.size() - second.begin);
+  CHECK_FALSE(back.report.cutShort);
+  CHECK(back.report.chunksRecovered == 3);
+  REQUIRE(back.messages.size() == 15);
+  for (std::size_t i = 0; i < back.messages.size(); ++i) {
+    CHECK(back.messages[i].counter == static_cast<std::int64_t>(i < 5 ? i : i + 5));
+  }
+  CHECK(back.report.unusableTailBytes == 0);
+  CHECK(back.report.damagedRegions == 1);
+  CHECK(back.report.bytesSkipped == second.end - second.begin);
+  CHECK(back.report.chunksLost == 1);
+  CHECK(back.report.messagesLost == 5);
+  CHECK(back.report.messagesLostExact);
   CHECK_THAT(back.report.problem, Catch::Contains("damaged.mcap") && Catch::Contains("CRC32") &&
                                       Catch::Contains("byte " + std::to_string(second.begin)) &&
-                                      Catch::Contains("5 messages before it are intact"));
+                                      Catch::Contains("15 messages recovered"));
 }
 
 TEST_CASE("a file closed after flushes but before close() reads back fully, as truncated",
