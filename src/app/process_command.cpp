@@ -28,7 +28,8 @@ Measures every frame set of the recording RUN (see FORMAT.md) and writes OUT: pr
 defects.csv, map.ply, summary.json, heatmap.png, texture.png, profile.png, report.html.
 Given an MCAP file pipescand recorded (docs/wire.md), builds OUT from its ring scans instead
 (the station's output, from the log; a file cut short by a power loss is read up to its last
-intact chunk, and the cut is reported).
+intact chunk, and the cut is reported; damaged chunks are skipped, OUT is built from every
+intact one, and what was lost is reported).
 
 options:
   --out OUT        output directory (created; existing output files need --overwrite)
@@ -38,6 +39,9 @@ options:
   --frames N       process at most the first N frames
   --overwrite      replace the output files of an earlier run in OUT
   --help           this text
+
+exit status: 0 done (also for a recording merely cut short at its end), 3 no measurable ring,
+4 the recording is damaged and data was lost (OUT holds everything intact; the loss is printed)
 )";
 
 std::string formatDetail(const profile::RingScan& ring, double fps) {
@@ -77,10 +81,23 @@ int processRecording(const std::filesystem::path& file, const std::string& out, 
   }
   stream.finish(file.string(),
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
+  const bool lost = report.lostData();
   std::printf("read %lld rings (%lld valid) from %s%s\n", static_cast<long long>(stream.rings()),
               static_cast<long long>(stream.validRings()), file.string().c_str(),
-              report.complete ? "" : " (cut short: see the warning)");
+              lost && report.cutShort ? " (damaged and cut short: see the warning)"
+              : lost                  ? " (damaged: see the warning)"
+              : report.cutShort       ? " (cut short: see the warning)"
+              : !report.complete      ? " (damaged, nothing lost: see the warning)"
+                                      : "");
   std::printf("%zu defects; results in %s\n", stream.output()->defects().size(), out.c_str());
+  if (lost) {
+    // Exit 4: OUT is written, but the recording lost data (a crash's cut end alone is not that).
+    std::fprintf(stderr,
+                 "error: %s is damaged and data was lost (see the warning); OUT holds the %llu "
+                 "messages that were intact\n",
+                 file.string().c_str(), static_cast<unsigned long long>(report.messagesRecovered));
+    return 4;
+  }
   return stream.rings() > 0 ? 0 : 3;
 }
 
