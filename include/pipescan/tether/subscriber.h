@@ -28,6 +28,8 @@ class Subscriber {
 
   /// The next message, waiting at most `timeout`; false when none came.
   bool receive(TetherMessage& message, std::chrono::milliseconds timeout);
+  /// For zmq::poll together with other sockets (then receive with a zero timeout).
+  void* socketHandle() { return socket_.handle(); }
 
  private:
   zmq::context_t context_;
