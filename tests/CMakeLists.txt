@@ -11,7 +11,7 @@ target_link_libraries(pipescan_test_support PUBLIC pipescan::core Catch2::Catch2
 pipescan_set_warnings(pipescan_test_support)
 
 set(PIPESCAN_CORE_TEST_MODULES common geometry vision profile map io report sim calibration app)
-set(PIPESCAN_RUNTIME_TEST_MODULES wire record config service tether pipeline hardware daemon)
+set(PIPESCAN_RUNTIME_TEST_MODULES wire record config service tether pipeline hardware station daemon)
 foreach(module IN LISTS PIPESCAN_CORE_TEST_MODULES PIPESCAN_RUNTIME_TEST_MODULES)
   set(PIPESCAN_MODULE_TESTS)
   include(${CMAKE_CURRENT_SOURCE_DIR}/${module}/tests.cmake)
@@ -29,6 +29,9 @@ foreach(module IN LISTS PIPESCAN_CORE_TEST_MODULES PIPESCAN_RUNTIME_TEST_MODULES
                           pipescan_test_support pipescan::core)
     if(module IN_LIST PIPESCAN_RUNTIME_TEST_MODULES)
       target_link_libraries(pipescan_tests_${module} PRIVATE pipescan::runtime)
+    endif()
+    if(module STREQUAL "station")
+      target_link_libraries(pipescan_tests_station PRIVATE pipescan_station)
     endif()
     pipescan_set_warnings(pipescan_tests_${module})
     catch_discover_tests(pipescan_tests_${module} TEST_PREFIX "${module}:"
