@@ -1,8 +1,10 @@
 #include "pipescan/io/rig_file.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <fstream>
+#include <numbers>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -28,7 +30,7 @@ constexpr double kUnitNormalTolerance = 1e-12;
 std::string formatNumber(double value) {
   std::ostringstream out;
   out.precision(12);
-  out << value;
+  out << value + 0.0;  // -0 (as -R^T T gives it) reads as a sign that is not there
   return out.str();
 }
 
@@ -43,11 +45,56 @@ std::string formatVector(const Eigen::Vector3d& vector) {
 }
 
 // ---- Checks of values, shared by loadRig (after parsing) and validateRig (rigs built in code).
+// Each bound is what a working rig of this kind physically can be, with a wide margin: they
+// catch a wrong file, unit or frame, not a slightly poor calibration (rig_file.h lists them).
+
+// Image sizes: the config's V4L2 minimum, and 16384 px (a 268 MB 8-bit image) beyond every
+// sensor a crawler carries; an absurd size otherwise ends in a failed allocation far from here.
+constexpr int kMinImagePx = 16;
+constexpr int kMaxImagePx = 16384;
+// Focal length per image width: 0.1 is a pinhole field of view of 157 deg (beyond it a lens is
+// a fisheye, which this model does not describe), 20 one of 2.9 deg (a telephoto no pipe camera
+// uses). Pixels are square to a few percent: fy / fx beyond 2 is a typo or swapped values.
+constexpr double kMinFocalPerWidth = 0.1;
+constexpr double kMaxFocalPerWidth = 20.0;
+constexpr double kMaxPixelAspect = 2.0;
+// Radial distortion moves the image corner by a factor r_d / r (distorted / undistorted
+// normalised radius): about 0.6..1.1 for real lenses in this model (the simulator's 0.77..0.94).
+// Beyond 1/4..4 the polynomial describes no lens (all k = 1e300 gives 1e100).
+constexpr double kMaxRadialScale = 4.0;
+// Samples of the radial polynomial's slope from the centre to the corner's undistorted radius.
+constexpr int kRadialSamples = 4000;
+// Decentring (p1, p2) is a small correction: it moves the corner by ~3 |p| r^2, here at most
+// 10 % of the corner's radius (real lenses: well under 1 %).
+constexpr double kMaxTangentialShare = 0.1;
+// A horizontal stereo pair: the right camera turned at most 30 deg against the left, its centre
+// 5..1000 mm away (a crawler's stereo head) within 30 deg of the left camera's +x axis, as
+// geometry::StereoRectification requires.
+constexpr double kMaxStereoRotationDeg = 30.0;
+constexpr double kMinBaselineMm = 5.0;
+constexpr double kMaxBaselineMm = 1000.0;
+constexpr double kMaxBaselineOffAxisDeg = 30.0;
+// The colour camera colours the ring the left camera sees ahead: it faces forward too (turned
+// less than 90 deg) and sits on the same crawler (within 1000 mm).
+constexpr double kMaxColourRotationDeg = 90.0;
+constexpr double kMaxColourOffsetMm = 1000.0;
+// The laser sheet stands across the pipe, seen by cameras looking along it: tilted at most
+// 45 deg from the image plane, and crossing the optical axis 10..10000 mm ahead.
+constexpr double kMaxLaserTiltDeg = 45.0;
+constexpr double kMinLaserDistanceMm = 10.0;
+constexpr double kMaxLaserDistanceMm = 10000.0;
+// A wheel of 10 m circumference or a pipe of 10 m diameter is no crawler's: a unit slip.
+constexpr double kMaxWheelCircumferenceMm = 10000.0;
+constexpr double kMinNominalDiameterMm = 10.0;
+constexpr double kMaxNominalDiameterMm = 10000.0;
+
+constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
 void checkImageSize(const std::string& source, const char* key, int valuePx) {
-  if (valuePx <= 0) {
+  if (valuePx < kMinImagePx || valuePx > kMaxImagePx) {
     fail(source, key,
-         "must be a positive integer (image size, px), got " + std::to_string(valuePx));
+         "must be " + std::to_string(kMinImagePx) + ".." + std::to_string(kMaxImagePx) +
+             " (image size, px), got " + std::to_string(valuePx));
   }
 }
 
@@ -59,60 +106,218 @@ void checkFinite(const std::string& source, const char* key, const char* what, d
   }
 }
 
+void checkFocalLengths(const std::string& source, const geometry::CameraModel& camera,
+                       const char* key) {
+  if (!(camera.fx > 0.0) || !(camera.fy > 0.0)) {
+    fail(source, key,
+         "must have positive focal lengths fx, fy (px), got fx " + formatNumber(camera.fx) +
+             ", fy " + formatNumber(camera.fy));
+  }
+  const double minPx = kMinFocalPerWidth * camera.widthPx;
+  const double maxPx = kMaxFocalPerWidth * camera.widthPx;
+  if (camera.fx < minPx || camera.fx > maxPx) {
+    fail(source, key,
+         "must have fx " + formatNumber(kMinFocalPerWidth) + ".." +
+             formatNumber(kMaxFocalPerWidth) + " times the image width, " + formatNumber(minPx) +
+             ".." + formatNumber(maxPx) + " px for " + std::to_string(camera.widthPx) +
+             " px (a field of view of 157..2.9 deg), got fx " + formatNumber(camera.fx));
+  }
+  if (camera.fy < camera.fx / kMaxPixelAspect || camera.fy > camera.fx * kMaxPixelAspect) {
+    fail(source, key,
+         "must have fy 0.5..2 times fx (pixels are square to a few percent), got fx " +
+             formatNumber(camera.fx) + ", fy " + formatNumber(camera.fy));
+  }
+}
+
+void checkPrincipalPoint(const std::string& source, const geometry::CameraModel& camera,
+                         const char* key) {
+  // A principal point off the image means swapped sizes, wrong units or a failed calibration.
+  if (!(camera.cx >= 0.0 && camera.cx < camera.widthPx && camera.cy >= 0.0 &&
+        camera.cy < camera.heightPx)) {
+    fail(source, key,
+         "has its principal point (cx " + formatNumber(camera.cx) + ", cy " +
+             formatNumber(camera.cy) + ") outside the " + std::to_string(camera.widthPx) + "x" +
+             std::to_string(camera.heightPx) +
+             " image; expected 0 <= cx < width, 0 <= cy < height");
+  }
+}
+
+// The distorted normalised radius of the image corner farthest from the principal point.
+double cornerRadius(const geometry::CameraModel& camera) {
+  const double w = camera.widthPx - 1.0;
+  const double h = camera.heightPx - 1.0;
+  double radius = 0.0;
+  for (const Eigen::Vector2d& corner : {Eigen::Vector2d(0, 0), Eigen::Vector2d(w, 0),
+                                        Eigen::Vector2d(0, h), Eigen::Vector2d(w, h)}) {
+    radius = std::max(radius, camera.pixelToNormalized(corner).norm());
+  }
+  return radius;
+}
+
+std::string radialTerms(const geometry::Distortion& d) {
+  return "k1 " + formatNumber(d.k1) + ", k2 " + formatNumber(d.k2) + ", k3 " + formatNumber(d.k3);
+}
+
+// The radial model r_d(r) = r (1 + k1 r^2 + k2 r^4 + k3 r^6) must rise monotonically from the
+// centre to the image corner, so that every pixel has exactly one ray (undistortion converges),
+// and scale the corner by at most kMaxRadialScale either way. Returns the corner's undistorted
+// radius r.
+double checkRadialDistortion(const std::string& source, const geometry::CameraModel& camera,
+                             const char* key) {
+  const geometry::Distortion& d = camera.distortion;
+  const auto distortedRadius = [&d](double r) {
+    const double r2 = r * r;
+    return r * (1.0 + r2 * (d.k1 + r2 * (d.k2 + r2 * d.k3)));
+  };
+  const double corner = cornerRadius(camera);
+  const double farthest = kMaxRadialScale * corner;  // beyond: scaled below 1/kMaxRadialScale
+  double previous = 0.0;
+  for (int i = 1; i <= kRadialSamples; ++i) {
+    const double r = farthest * i / kRadialSamples;
+    const double r2 = r * r;
+    const double slope = 1.0 + r2 * (3.0 * d.k1 + r2 * (5.0 * d.k2 + r2 * 7.0 * d.k3));
+    if (!(slope > 0.0)) {
+      fail(source, key,
+           "folds the lens model back at the normalised radius " + formatNumber(r) +
+               " (distorted " + formatNumber(distortedRadius(r)) +
+               "), inside the image (its corner at distorted radius " + formatNumber(corner) +
+               "); k1 k2 k3 must keep r (1 + k1 r^2 + k2 r^4 + k3 r^6) increasing over the "
+               "image, got " +
+               radialTerms(d));
+    }
+    if (distortedRadius(r) >= corner) {
+      // Bisect for the corner's undistorted radius: r_d rises monotonically on [previous, r].
+      double low = previous;
+      double high = r;
+      for (int step = 0; step < 100 && low < high; ++step) {
+        const double middle = 0.5 * (low + high);
+        if (middle <= low || middle >= high) break;
+        (distortedRadius(middle) < corner ? low : high) = middle;
+      }
+      const double scale = corner / high;
+      if (!(scale <= kMaxRadialScale)) {
+        fail(source, key,
+             "scales the image corner's radius by " + formatNumber(scale) +
+                 " (distorted / undistorted); a lens stays within " +
+                 formatNumber(1.0 / kMaxRadialScale) + ".." + formatNumber(kMaxRadialScale) +
+                 ", got " + radialTerms(d));
+      }
+      return high;
+    }
+    previous = r;
+  }
+  fail(source, key,
+       "scales the image corner's radius by less than " + formatNumber(1.0 / kMaxRadialScale) +
+           " (distorted / undistorted); a lens stays within " +
+           formatNumber(1.0 / kMaxRadialScale) + ".." + formatNumber(kMaxRadialScale) + ", got " +
+           radialTerms(d));
+}
+
+void checkTangentialDistortion(const std::string& source, const geometry::CameraModel& camera,
+                               const char* key, double cornerUndistorted) {
+  const geometry::Distortion& d = camera.distortion;
+  const double share = 3.0 * std::hypot(d.p1, d.p2) * cornerUndistorted;
+  if (!(share <= kMaxTangentialShare)) {
+    fail(source, key,
+         "has tangential terms that move the image corner by " + formatNumber(100.0 * share) +
+             " % of its radius (3 |p| r); decentring is a small correction, at most " +
+             formatNumber(100.0 * kMaxTangentialShare) + " %, got p1 " + formatNumber(d.p1) +
+             ", p2 " + formatNumber(d.p2));
+  }
+}
+
 void checkCamera(const std::string& source, const geometry::CameraModel& camera,
                  const char* matrixKey, const char* distortionKey) {
   checkFinite(source, matrixKey, "fx", camera.fx);
   checkFinite(source, matrixKey, "fy", camera.fy);
   checkFinite(source, matrixKey, "cx", camera.cx);
   checkFinite(source, matrixKey, "cy", camera.cy);
-  if (!(camera.fx > 0.0) || !(camera.fy > 0.0)) {
-    fail(source, matrixKey,
-         "must have positive focal lengths fx, fy (px), got fx " + formatNumber(camera.fx) +
-             ", fy " + formatNumber(camera.fy));
-  }
-  // A principal point off the image means swapped sizes, wrong units or a failed calibration.
-  if (!(camera.cx >= 0.0 && camera.cx < camera.widthPx && camera.cy >= 0.0 &&
-        camera.cy < camera.heightPx)) {
-    fail(source, matrixKey,
-         "has its principal point (cx " + formatNumber(camera.cx) + ", cy " +
-             formatNumber(camera.cy) + ") outside the " + std::to_string(camera.widthPx) + "x" +
-             std::to_string(camera.heightPx) +
-             " image; expected 0 <= cx < width, 0 <= cy < height");
-  }
+  checkFocalLengths(source, camera, matrixKey);
+  checkPrincipalPoint(source, camera, matrixKey);
   const geometry::Distortion& d = camera.distortion;
   checkFinite(source, distortionKey, "k1", d.k1);
   checkFinite(source, distortionKey, "k2", d.k2);
   checkFinite(source, distortionKey, "p1", d.p1);
   checkFinite(source, distortionKey, "p2", d.p2);
   checkFinite(source, distortionKey, "k3", d.k3);
+  const double cornerUndistorted = checkRadialDistortion(source, camera, distortionKey);
+  checkTangentialDistortion(source, camera, distortionKey, cornerUndistorted);
 }
 
-void checkPose(const std::string& source, const geometry::RigidTransform& pose,
-               const char* rotationKey, const char* translationKey, bool isStereoBaseline) {
-  const Eigen::Matrix3d& r = pose.rotation;
+// Throws unless `r` is a proper rotation; returns its angle, deg.
+double checkRotation(const std::string& source, const Eigen::Matrix3d& r, const char* key) {
   if (!r.allFinite()) {
-    fail(source, rotationKey, "holds a non-finite value; every value must be a finite number");
+    fail(source, key, "holds a non-finite value; every value must be a finite number");
   }
   if (!geometry::isRotation(r, kRotationTolerance)) {
     const double orthogonality =
         (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
-    fail(source, rotationKey,
+    fail(source, key,
          "must be a rotation matrix (R^T R = I and det R = +1 within " +
              formatNumber(kRotationTolerance) + "), got max |R^T R - I| = " +
              formatNumber(orthogonality) + ", det R = " + formatNumber(r.determinant()));
   }
-  const Eigen::Vector3d& t = pose.translation;
+  return std::acos(std::clamp((r.trace() - 1.0) / 2.0, -1.0, 1.0)) * kDegPerRad;
+}
+
+void checkTranslationFinite(const std::string& source, const Eigen::Vector3d& t, const char* key) {
   if (!t.allFinite()) {
-    fail(source, translationKey,
+    fail(source, key,
          "holds a non-finite value " + formatVector(t) + "; every value must be a finite number");
-  }
-  if (isStereoBaseline && !(t.norm() > 0.0)) {
-    fail(source, translationKey,
-         "must be a non-zero translation (mm): it is the stereo baseline, got " + formatVector(t));
   }
 }
 
-// Throws unless (normal, offset) describes a plane; returns |normal|.
+void checkStereoPose(const std::string& source, const geometry::RigidTransform& rightFromLeft) {
+  const double angleDeg = checkRotation(source, rightFromLeft.rotation, "R");
+  if (!(angleDeg <= kMaxStereoRotationDeg)) {
+    fail(source, "R",
+         "turns the right camera by " + formatNumber(angleDeg) +
+             " deg against the left; a horizontal stereo pair is turned at most " +
+             formatNumber(kMaxStereoRotationDeg) + " deg");
+  }
+  checkTranslationFinite(source, rightFromLeft.translation, "T");
+  // T is the left camera's centre in the right frame; the right camera's centre in the left
+  // (rig) frame is -R^T T.
+  const Eigen::Vector3d centreMm = rightFromLeft.inverse().translation;
+  const double baselineMm = centreMm.norm();
+  if (!(baselineMm >= kMinBaselineMm && baselineMm <= kMaxBaselineMm)) {
+    fail(source, "T",
+         "must place the right camera " + formatNumber(kMinBaselineMm) + ".." +
+             formatNumber(kMaxBaselineMm) +
+             " mm from the left one (the stereo baseline, |R^T T|), got " +
+             formatNumber(baselineMm) + " mm from T = " + formatVector(rightFromLeft.translation));
+  }
+  const double offAxisDeg =
+      std::acos(std::clamp(centreMm.x() / baselineMm, -1.0, 1.0)) * kDegPerRad;
+  if (!(offAxisDeg <= kMaxBaselineOffAxisDeg)) {
+    fail(source, "T",
+         "must place the right camera to the +x side of the left one (a horizontal pair, "
+         "baseline within " +
+             formatNumber(kMaxBaselineOffAxisDeg) + " deg of +x), got its centre -R^T T = " +
+             formatVector(centreMm) + " mm, " + formatNumber(offAxisDeg) + " deg off +x");
+  }
+}
+
+void checkColourPose(const std::string& source, const geometry::RigidTransform& rgbFromLeft) {
+  const double angleDeg = checkRotation(source, rgbFromLeft.rotation, "R3");
+  if (!(angleDeg < kMaxColourRotationDeg)) {
+    fail(source, "R3",
+         "turns the colour camera by " + formatNumber(angleDeg) +
+             " deg against the left camera; it must look forward too (less than " +
+             formatNumber(kMaxColourRotationDeg) + " deg) to see the ring");
+  }
+  checkTranslationFinite(source, rgbFromLeft.translation, "T3");
+  const double offsetMm = rgbFromLeft.translation.norm();
+  if (!(offsetMm <= kMaxColourOffsetMm)) {
+    fail(source, "T3",
+         "must place the colour camera within " + formatNumber(kMaxColourOffsetMm) +
+             " mm of the left camera (on the same crawler), got |T3| = " + formatNumber(offsetMm) +
+             " mm");
+  }
+}
+
+// Throws unless (normal, offset) describes a laser sheet ahead of the left camera; returns
+// |normal|.
 double checkPlane(const std::string& source, const Eigen::Vector3d& normal, double offset) {
   if (!normal.allFinite() || !std::isfinite(offset)) {
     fail(source, "laser_plane",
@@ -123,7 +328,45 @@ double checkPlane(const std::string& source, const Eigen::Vector3d& normal, doub
     fail(source, "laser_plane",
          "must have a non-zero normal (a b c) in a X + b Y + c Z + d = 0, got (0 0 0)");
   }
+  const Eigen::Vector3d unit = normal / norm;
+  const double tiltDeg = std::acos(std::min(std::abs(unit.z()), 1.0)) * kDegPerRad;
+  if (!(tiltDeg <= kMaxLaserTiltDeg)) {
+    fail(source, "laser_plane",
+         "is tilted " + formatNumber(tiltDeg) +
+             " deg from the left camera's image plane; a laser sheet across the pipe is tilted "
+             "at most " +
+             formatNumber(kMaxLaserTiltDeg) + " deg (its normal (a b c) near the optical axis z)");
+  }
+  const double aheadMm = -(offset / norm) / unit.z();
+  if (!(aheadMm >= kMinLaserDistanceMm && aheadMm <= kMaxLaserDistanceMm)) {
+    fail(source, "laser_plane",
+         "must cross the left camera's optical axis " + formatNumber(kMinLaserDistanceMm) + ".." +
+             formatNumber(kMaxLaserDistanceMm) +
+             " mm in front of it (z = -d / c for a unit normal), got z = " + formatNumber(aheadMm) +
+             " mm");
+  }
   return norm;
+}
+
+void checkOdometry(const std::string& source, int countsPerRev, double circumferenceMm) {
+  if (countsPerRev <= 0) {
+    fail(source, "encoder_counts_per_rev",
+         "must be a positive integer (counts per wheel revolution), got " +
+             std::to_string(countsPerRev));
+  }
+  if (!(circumferenceMm > 0.0 && circumferenceMm <= kMaxWheelCircumferenceMm)) {
+    fail(source, "wheel_circumference_mm",
+         "must be a positive number up to " + formatNumber(kMaxWheelCircumferenceMm) +
+             " (mm), got " + formatNumber(circumferenceMm));
+  }
+}
+
+void checkNominalDiameter(const std::string& source, double diameterMm) {
+  if (!(diameterMm >= kMinNominalDiameterMm && diameterMm <= kMaxNominalDiameterMm)) {
+    fail(source, "nominal_diameter_mm",
+         "must be a positive number " + formatNumber(kMinNominalDiameterMm) + ".." +
+             formatNumber(kMaxNominalDiameterMm) + " (mm), got " + formatNumber(diameterMm));
+  }
 }
 
 // ---- Parsing of the file.
@@ -345,23 +588,11 @@ void validateRig(const geometry::Rig& rig, const std::string& source) {
   checkCamera(source, rig.left, "M1", "D1");
   checkCamera(source, rig.right, "M2", "D2");
   checkCamera(source, rig.rgb, "M3", "D3");
-  checkPose(source, rig.rightFromLeft, "R", "T", true);
-  checkPose(source, rig.rgbFromLeft, "R3", "T3", false);
-  if (rig.encoderCountsPerRev <= 0) {
-    fail(source, "encoder_counts_per_rev",
-         "must be a positive integer (counts per wheel revolution), got " +
-             std::to_string(rig.encoderCountsPerRev));
-  }
-  if (!std::isfinite(rig.wheelCircumferenceMm) || !(rig.wheelCircumferenceMm > 0.0)) {
-    fail(source, "wheel_circumference_mm",
-         "must be a positive finite number (mm), got " + formatNumber(rig.wheelCircumferenceMm));
-  }
+  checkStereoPose(source, rig.rightFromLeft);
+  checkColourPose(source, rig.rgbFromLeft);
+  checkOdometry(source, rig.encoderCountsPerRev, rig.wheelCircumferenceMm);
   if (rig.laserPlane) checkPlane(source, rig.laserPlane->normal, rig.laserPlane->offset);
-  if (rig.nominalDiameterMm &&
-      (!std::isfinite(*rig.nominalDiameterMm) || !(*rig.nominalDiameterMm > 0.0))) {
-    fail(source, "nominal_diameter_mm",
-         "must be a positive finite number (mm), got " + formatNumber(*rig.nominalDiameterMm));
-  }
+  if (rig.nominalDiameterMm) checkNominalDiameter(source, *rig.nominalDiameterMm);
 }
 
 geometry::Rig loadRig(const std::filesystem::path& path) {

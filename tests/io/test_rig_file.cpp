@@ -3,7 +3,9 @@
 
 #include "io/io_test_data.h"
 #include "pipescan/common/input_error.h"
+#include "pipescan/geometry/rigid_transform.h"
 #include "pipescan/io/rig_file.h"
+#include "pipescan/sim/scenario.h"
 #include "support/temp_dir.h"
 
 using pipescan::InputError;
@@ -276,7 +278,13 @@ TEST_CASE("each malformed rig.yaml key gives an error naming the file and the ke
        {"data holds 5 numbers for 3x3"}},
       {"real size", with(valid, "ir_width", "64.5"), "ir_width", {"integer", "64.5"}},
       {"text size", with(valid, "ir_height", "tall"), "ir_height", {"integer", "'tall'"}},
-      {"zero size", with(valid, "rgb_height", "0"), "rgb_height", {"positive", "got 0"}},
+      {"zero size", with(valid, "rgb_height", "0"), "rgb_height", {"16..16384", "got 0"}},
+      {"tiny size", with(valid, "rgb_height", "8"), "rgb_height", {"16..16384", "got 8"}},
+      // Once ended in std::bad_alloc, naming no key.
+      {"huge size",
+       with(valid, "ir_width", "2147483647"),
+       "ir_width",
+       {"16..16384 (image size, px)", "got 2147483647"}},
       {"negative focal length",
        with(valid, "M1", opencvMatrix(3, 3, "-56., 0., 31.5, 0., 56., 23.5, 0., 0., 1.")),
        "M1",
@@ -309,7 +317,10 @@ TEST_CASE("each malformed rig.yaml key gives an error naming the file and the ke
        with(valid, "R3", opencvMatrix(3, 3, "1., 0., 0., 0., 1., 0., 0., 0., -1.")),
        "R3",
        {"rotation matrix", "det R = -1"}},
-      {"zero baseline", with(valid, "T", opencvMatrix(3, 1, "0., 0., 0.")), "T", {"non-zero"}},
+      {"zero baseline",
+       with(valid, "T", opencvMatrix(3, 1, "0., 0., 0.")),
+       "T",
+       {"5..1000 mm from the left one", "got 0 mm"}},
       {"nan translation",
        with(valid, "T3", opencvMatrix(3, 1, "0., .Nan, 0.")),
        "T3",
@@ -342,6 +353,85 @@ TEST_CASE("each malformed rig.yaml key gives an error naming the file and the ke
        with(valid, "laser_plane", opencvMatrix(1, 3, "0., 0., 1.")),
        "laser_plane",
        {"1x4", "got 1x3"}},
+      {"telephoto focal length",
+       with(valid, "M1", opencvMatrix(3, 3, "5600., 0., 31.5, 0., 5600., 23.5, 0., 0., 1.")),
+       "M1",
+       {"fx 0.1..20 times the image width, 6.4..1280 px for 64 px", "got fx 5600"}},
+      {"fisheye focal length",
+       with(valid, "M3", opencvMatrix(3, 3, "2., 0., 15.5, 0., 2., 11.5, 0., 0., 1.")),
+       "M3",
+       {"fx 0.1..20 times the image width", "got fx 2"}},
+      {"non-square pixels",
+       with(valid, "M1", opencvMatrix(3, 3, "56., 0., 31.5, 0., 168., 23.5, 0., 0., 1.")),
+       "M1",
+       {"fy 0.5..2 times fx", "fy 168"}},
+      {"absurd distortion",
+       with(valid, "D1", opencvMatrix(1, 5, "1e300, 1e300, 1e300, 1e300, 1e300")),
+       "D1",
+       {"scales the image corner's radius by", "within 0.25..4", "k1 1e+300"}},
+      {"folding distortion",
+       with(valid, "D2", opencvMatrix(1, 5, "-0.6, 0., 0., 0., 0.")),
+       "D2",
+       {"folds the lens model back", "increasing over the image", "k1 -0.6"}},
+      {"strong tangential distortion",
+       with(valid, "D3", opencvMatrix(1, 5, "0., 0., 0.2, 0., 0.")),
+       "D3",
+       {"tangential terms", "at most 10 %", "p1 0.2"}},
+      {"stereo pair turned 180 deg",
+       with(valid, "R", opencvMatrix(3, 3, "-1., 0., 0., 0., 1., 0., 0., 0., -1.")),
+       "R",
+       {"turns the right camera by 180 deg", "at most 30 deg"}},
+      {"stereo pair turned 45 deg",
+       with(valid, "R",
+            opencvMatrix(3, 3,
+                         "0.70710678118654757, 0., 0.70710678118654757, 0., 1., 0., "
+                         "-0.70710678118654757, 0., 0.70710678118654757")),
+       "R",
+       {"turns the right camera by 45", "at most 30 deg"}},
+      {"short baseline",
+       with(valid, "T", opencvMatrix(3, 1, "-1., 0., 0.")),
+       "T",
+       {"5..1000 mm", "got 1 mm"}},
+      {"long baseline",
+       with(valid, "T", opencvMatrix(3, 1, "-1e6, 0., 0.")),
+       "T",
+       {"5..1000 mm", "got 1000000 mm"}},
+      {"right camera on the left",
+       with(valid, "T", opencvMatrix(3, 1, "60., 0., 0.")),
+       "T",
+       {"+x side", "180 deg off +x"}},
+      {"vertical stereo pair",
+       with(valid, "T", opencvMatrix(3, 1, "0., -60., 0.")),
+       "T",
+       {"+x side", "(0 60 0) mm, 90 deg off +x"}},
+      {"colour camera looking back",
+       with(valid, "R3", opencvMatrix(3, 3, "-1., 0., 0., 0., 1., 0., 0., 0., -1.")),
+       "R3",
+       {"turns the colour camera by 180 deg", "less than 90 deg"}},
+      {"colour camera far away",
+       with(valid, "T3", opencvMatrix(3, 1, "-3000., 0., 0.")),
+       "T3",
+       {"within 1000 mm", "got |T3| = 3000 mm"}},
+      {"laser sheet along the optical axis",
+       with(valid, "laser_plane", opencvMatrix(1, 4, "1., 0., 0.1, -30.")),
+       "laser_plane",
+       {"tilted 84.", "at most 45 deg"}},
+      {"laser sheet behind the camera",
+       with(valid, "laser_plane", opencvMatrix(1, 4, "0., 0., 1., 300.")),
+       "laser_plane",
+       {"10..10000 mm in front of it", "got z = -300 mm"}},
+      {"laser sheet through the camera",
+       with(valid, "laser_plane", opencvMatrix(1, 4, "0., 0., 2., 0.")),
+       "laser_plane",
+       {"10..10000 mm in front of it"}},
+      {"absurd wheel",
+       with(valid, "wheel_circumference_mm", "1e300"),
+       "wheel_circumference_mm",
+       {"up to 10000 (mm)", "got 1e+300"}},
+      {"absurd nominal diameter",
+       with(valid, "nominal_diameter_mm", "3e5"),
+       "nominal_diameter_mm",
+       {"10..10000 (mm)", "got 300000"}},
       {"zero nominal diameter",
        with(valid, "nominal_diameter_mm", "0."),
        "nominal_diameter_mm",
@@ -359,6 +449,75 @@ TEST_CASE("each malformed rig.yaml key gives an error naming the file and the ke
       CHECK(message.find(phrase) != std::string::npos);
     }
   }
+}
+
+TEST_CASE("a rig at the physical bounds loads, one just beyond them does not", "[io][rig]") {
+  using pipescan::geometry::rotationFromYawPitchRoll;
+  using pipescan::io::validateRig;
+  Rig edge = pipescan::testing::smallRig();
+  // The right camera 5 mm to the right, turned 29.9 deg.
+  edge.rightFromLeft.rotation = rotationFromYawPitchRoll(29.9, 0.0, 0.0);
+  edge.rightFromLeft.translation = -(edge.rightFromLeft.rotation * Eigen::Vector3d(5.01, 0, 0));
+  // A 16 px colour camera with a 157 deg pinhole field of view, turned 89 deg, 999 mm away.
+  edge.rgb.widthPx = edge.rgb.heightPx = 16;
+  edge.rgb.fx = 1.6;
+  edge.rgb.fy = 3.2;
+  edge.rgb.cx = edge.rgb.cy = 7.5;
+  edge.rgb.distortion = {};
+  edge.rgbFromLeft.rotation = rotationFromYawPitchRoll(89.0, 0.0, 0.0);
+  edge.rgbFromLeft.translation = {999.0, 0.0, 0.0};
+  // The laser sheet tilted 44.9 deg, crossing the optical axis 10 mm ahead.
+  const Eigen::Vector3d normal =
+      rotationFromYawPitchRoll(0.0, 44.9, 0.0) * Eigen::Vector3d::UnitZ();
+  edge.laserPlane = pipescan::geometry::Plane{normal, -10.01 * normal.z()};
+  TempDir directory;
+  saveRig(edge, directory / "rig.yaml");
+  requireSameRig(loadRig(directory / "rig.yaml"), edge);
+
+  Rig beyond = edge;
+  beyond.rightFromLeft.rotation = rotationFromYawPitchRoll(30.1, 0.0, 0.0);
+  beyond.rightFromLeft.translation =
+      -(beyond.rightFromLeft.rotation * Eigen::Vector3d(5.01, 0.0, 0.0));
+  CHECK_THROWS_WITH(validateRig(beyond, "edge"), Catch::Contains("key 'R' turns"));
+  beyond = edge;
+  beyond.rightFromLeft.translation = -(edge.rightFromLeft.rotation * Eigen::Vector3d(4.99, 0, 0));
+  CHECK_THROWS_WITH(validateRig(beyond, "edge"), Catch::Contains("key 'T' must place"));
+  beyond = edge;
+  beyond.rgb.fx = 1.5;
+  CHECK_THROWS_WITH(validateRig(beyond, "edge"), Catch::Contains("key 'M3' must have fx"));
+  beyond = edge;
+  beyond.rgb.fy = 3.3;
+  CHECK_THROWS_WITH(validateRig(beyond, "edge"), Catch::Contains("key 'M3' must have fy"));
+  beyond = edge;
+  beyond.rgbFromLeft.rotation = rotationFromYawPitchRoll(90.5, 0.0, 0.0);
+  CHECK_THROWS_WITH(validateRig(beyond, "edge"), Catch::Contains("key 'R3' turns"));
+  beyond = edge;
+  beyond.rgbFromLeft.translation = {1001.0, 0.0, 0.0};
+  CHECK_THROWS_WITH(validateRig(beyond, "edge"), Catch::Contains("key 'T3' must place"));
+  beyond = edge;
+  beyond.laserPlane->offset = -9.99 * normal.z();
+  CHECK_THROWS_WITH(validateRig(beyond, "edge"), Catch::Contains("key 'laser_plane' must cross"));
+  beyond = edge;
+  const Eigen::Vector3d steeper =
+      rotationFromYawPitchRoll(0.0, 45.1, 0.0) * Eigen::Vector3d::UnitZ();
+  beyond.laserPlane = pipescan::geometry::Plane{steeper, -10.01 * steeper.z()};
+  CHECK_THROWS_WITH(validateRig(beyond, "edge"), Catch::Contains("key 'laser_plane' is tilted"));
+  beyond = edge;
+  beyond.rgb.widthPx = 15;
+  CHECK_THROWS_WITH(validateRig(beyond, "edge"), Catch::Contains("key 'rgb_width' must be 16.."));
+}
+
+TEST_CASE("the simulator's rigs and their lenses pass the physical checks", "[io][rig]") {
+  for (const std::string& name : pipescan::sim::rigNames()) {
+    INFO(name);
+    CHECK_NOTHROW(pipescan::io::validateRig(pipescan::sim::makeRig(name), name));
+  }
+  // A lens as strong as the wide rig's but folding inside the image is refused: k3 turns the
+  // polynomial back before the corner (normalised radius 1.84).
+  Rig rig = pipescan::sim::makeRig("wide_600");
+  rig.left.distortion.k3 = -0.02;
+  CHECK_THROWS_WITH(pipescan::io::validateRig(rig, "wide"),
+                    Catch::Contains("key 'D1' folds the lens model back"));
 }
 
 TEST_CASE("a key given twice in rig.yaml is refused", "[io][rig]") {
