@@ -4,6 +4,7 @@
 #include <thread>
 
 #include "pipescan/common/input_error.h"
+#include "pipescan/pipeline/monotonic_clock.h"
 
 namespace pipescan::pipeline {
 
@@ -124,14 +125,12 @@ SourceStatus SimFrameSource::next(FrameSet& frame, std::chrono::nanoseconds time
     copyInto(slot.frame.right, frame.right);
     copyInto(slot.frame.rgb, frame.rgb);
     frame.index = slot.frame.index;
-    frame.timestampNs = slot.frame.timestampNs;
     frame.encoderCounts = slot.frame.encoderCounts;
     slot.ready = false;
     lock.unlock();
     slot.changed.notify_all();
     ++next_;
-    ++health_.framesDelivered;
-    return SourceStatus::Frame;
+    return delivered(frame);
   }
   const std::int64_t k = next_++;
   if (prerendered_.empty()) {
@@ -146,13 +145,20 @@ SourceStatus SimFrameSource::next(FrameSet& frame, std::chrono::nanoseconds time
     const FrameSet& first = prerendered_.front();
     const FrameSet& last = prerendered_.back();
     frame.index = k;
-    frame.timestampNs =
-        source.timestampNs + laps * (last.timestampNs - first.timestampNs + period_.count());
     frame.encoderCounts =
         source.encoderCounts +
         laps * (last.encoderCounts - first.encoderCounts +
                 (cycle > 1 ? (last.encoderCounts - first.encoderCounts) / (cycle - 1) : 0));
   }
+  return delivered(frame);
+}
+
+SourceStatus SimFrameSource::delivered(FrameSet& frame) {
+  // Stamped when handed over, as a camera's frame is when dequeued: the simulator's own time
+  // (k / fps) is scenario time, and docs/wire.md promises CLOCK_MONOTONIC. Nothing measured
+  // depends on it (distance comes from the encoder counts), so the rings stay those of
+  // `pipescan process` on a RUN the simulator wrote; only their capture times differ.
+  frame.timestampNs = monotonicNs();
   ++health_.framesDelivered;
   return SourceStatus::Frame;
 }

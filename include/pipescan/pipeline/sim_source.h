@@ -27,12 +27,14 @@ struct SimSourceOptions {
 };
 
 /// The built-in simulated rig as a frame source (the daemon's default, the demo and the bench).
-/// Frame k is the simulator's frame k with its own timestamp (k / fps from the start) and
-/// encoder count, so the daemon measures exactly what `pipescan process` measures on a RUN the
-/// simulator wrote. With prerender, frames beyond the rendered ones repeat them (index,
-/// timestamp and encoder count go on increasing, as if the pipe repeated): for benches that must
-/// outrun the renderer. With renderThreads > 1, frame k is rendered ahead by thread k mod N
-/// (the renderer, not the pipeline, limits a live simulated scan). Bound to the capture thread.
+/// Frame k is the simulator's frame k with its encoder count, so the daemon measures exactly
+/// what `pipescan process` measures on a RUN the simulator wrote. Its timestampNs is
+/// CLOCK_MONOTONIC (pipeline::monotonicNs) when next() hands it over, as the cameras' is, not
+/// the scenario's k / fps (which frames.csv of a written RUN holds): nothing measured depends
+/// on it. With prerender, frames beyond the rendered ones repeat them (index and encoder count
+/// go on increasing, as if the pipe repeated): for benches that must outrun the renderer. With
+/// renderThreads > 1, frame k is rendered ahead by thread k mod N (the renderer, not the pipeline,
+/// limits a live simulated scan). Bound to the capture thread.
 class SimFrameSource final : public FrameSource {
  public:
   /// Throws InputError naming the parameter when `params` or `options` are unusable.
@@ -60,6 +62,8 @@ class SimFrameSource final : public FrameSource {
     std::thread thread;
   };
   void renderAhead(RenderSlot& slot, std::int64_t first);
+  // Stamps `frame` with the capture time and counts it.
+  SourceStatus delivered(FrameSet& frame);
 
   std::unique_ptr<sim::Simulator> simulator_;
   SimSourceOptions options_;
