@@ -9,7 +9,8 @@ namespace {
 
 constexpr double kRadPerDeg = std::numbers::pi / 180.0;
 
-// atan2 to ~1e-5 rad (a minimax polynomial), for texture coordinates in the bulk pass only.
+// atan2 to 2e-4 rad (a degree-7 polynomial; 0.03 mm on a 300 mm wall, a thirtieth of a texel),
+// for texture coordinates in the bulk pass only.
 inline float fastAtan2(float y, float x) {
   // Branch-free so that the bulk loops vectorise.
   const float ax = std::abs(x);

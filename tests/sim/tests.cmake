@@ -1,6 +1,7 @@
 # Tests of the sim module.
 list(APPEND PIPESCAN_MODULE_TESTS
   ${CMAKE_CURRENT_LIST_DIR}/test_pipe_model.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/test_ray_casting.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_scenario.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_simulator.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_trajectory.cpp
