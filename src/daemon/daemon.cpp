@@ -7,6 +7,7 @@
 #include <memory>
 #include <random>
 #include <stdexcept>
+#include <string>
 #include <thread>
 
 #include "pipescan/common/input_error.h"
@@ -142,6 +143,45 @@ std::string statusLine(const wire::DaemonStatus& status) {
   return text;
 }
 
+// Logs each change of the recorder's state once: a stop with its reason, logging again, each
+// new file. The publish thread drives the recorder; the main loop polls its state() snapshot,
+// so a stop and a resume within one poll (50 ms) show as the new file only.
+class RecorderStateLog {
+ public:
+  /// Takes the state at start-up as known (the daemon has logged "logging into DIR"), except a
+  /// recorder that could not start (directory, disk space), which is logged now.
+  explicit RecorderStateLog(const record::Recorder* recorder) : recorder_(recorder) {
+    if (!recorder_) return;
+    last_ = recorder_->state();
+    if (!last_.logging) log("recorder: stopped: " + last_.stoppedReason);
+  }
+
+  void poll() {
+    if (!recorder_) return;
+    record::RecorderState now = recorder_->state();
+    if (now.logging && !last_.logging) {
+      log("recorder: logging again into " + now.currentFile.string());
+    } else if (now.logging && now.currentFile != last_.currentFile) {
+      log("recorder: rotated into " + now.currentFile.string());
+    } else if (!now.logging &&
+               (last_.logging || wordsOf(now.stoppedReason) != wordsOf(last_.stoppedReason))) {
+      log("recorder: stopped: " + now.stoppedReason);
+    }
+    last_ = std::move(now);
+  }
+
+ private:
+  // A reason without its numbers: each retry while the disk is low restates the free bytes,
+  // which is no new state.
+  static std::string wordsOf(std::string reason) {
+    std::erase_if(reason, [](char c) { return c >= '0' && c <= '9'; });
+    return reason;
+  }
+
+  const record::Recorder* recorder_;
+  record::RecorderState last_;
+};
+
 }  // namespace
 
 int runDaemon(const config::DaemonConfig& config) {
@@ -221,6 +261,7 @@ int runDaemon(const config::DaemonConfig& config) {
   auto nextStatusLine = std::chrono::steady_clock::now();
   std::optional<int> signal;
   bool wasHealthy = true;
+  RecorderStateLog recorderLog(recorder.get());
   while (!pipe.finished()) {
     if (control) {
       control->poll(50);
@@ -229,6 +270,7 @@ int runDaemon(const config::DaemonConfig& config) {
     }
     signal = signals.wait(std::chrono::nanoseconds(0));
     if (signal) break;
+    recorderLog.poll();
 
     // The watchdog: fed from the pipeline's counters, petted only while every stage moves.
     const pipeline::PipelineSnapshot snapshot = pipe.snapshot();

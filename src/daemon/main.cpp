@@ -1,5 +1,6 @@
 // pipescand: the robot's measuring daemon (a systemd service; docs in config/README.md,
 // systemd/README.md and docs/wire.md).
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <exception>
@@ -27,6 +28,10 @@ Runs the measuring pipeline (capture -> stereo -> fusion -> publish) on the sour
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A file-size limit (ulimit -f, LimitFSIZE=) must stop the recorder, not the measuring: with
+  // SIGXFSZ ignored, the write that crosses it fails with EFBIG, which stops logging with that
+  // reason while the pipeline goes on. Set first: the disposition is the whole process's.
+  std::signal(SIGXFSZ, SIG_IGN);
   std::string file;
   std::vector<std::string> overrides;
   bool checkOnly = false;
