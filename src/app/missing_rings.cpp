@@ -14,6 +14,10 @@ MissingRings::Session& MissingRings::session(std::uint64_t sessionId) {
 
 void MissingRings::addMissing(Session& session, std::uint64_t first, std::uint64_t end) {
   if (first >= end) return;
+  if (end - first > maxGap_) {
+    lost_ += end - first;
+    return;
+  }
   // Only ever called above the highest sequence known, so the range is new and last.
   session.missing.emplace(first, end);
   pending_ += end - first;

@@ -20,6 +20,13 @@ class MissingRings {
     std::uint64_t count = 0;
   };
 
+  /// `maxGap`: a gap of more rings than this is not asked for (lost at once): a sequence that
+  /// jumps that far is a damaged or foreign message rather than rings to fetch, and fetching
+  /// hours of rings is not what a station that connected late is for.
+  explicit MissingRings(std::uint64_t maxGap = kDefaultMaxGap) : maxGap_(maxGap) {}
+  /// 100 000 rings: ~55 min at 30 fps.
+  static constexpr std::uint64_t kDefaultMaxGap = 100'000;
+
   /// A ring arrived (live or by backfill).
   void received(std::uint64_t sessionId, std::uint64_t sequence);
   /// A status says the session has published `ringsPublished` rings (sequences 0 .. n-1).
@@ -45,6 +52,7 @@ class MissingRings {
   void addMissing(Session& session, std::uint64_t first, std::uint64_t end);
   std::uint64_t remove(Session& session, std::uint64_t first, std::uint64_t end);
 
+  std::uint64_t maxGap_;
   std::vector<Session> sessions_;  // in order of first appearance
   std::uint64_t pending_ = 0;
   std::uint64_t lost_ = 0;

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "pipescan/common/finite_number.h"
 #include "pipescan/wire/position_mark.h"
 
 namespace pipescan::app {
@@ -91,8 +92,8 @@ void RingStream::add(std::string_view topic, std::string_view payload) {
       if (c == '"') label += '"';
       label += c;
     }
-    char distance[32];
-    std::snprintf(distance, sizeof distance, "%.3f", mark.distanceMm + distanceOffsetMm_);
+    const std::string distance =
+        finiteNumberText(mark.distanceMm + distanceOffsetMm_, 3).value_or("");
     marksFile_ << sessions_ << ',' << mark.sequence << ',' << distance << ",\"" << label << "\"\n";
     marksFile_.flush();
     ++marks_;

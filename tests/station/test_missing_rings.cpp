@@ -68,3 +68,18 @@ TEST_CASE("Missing rings the daemon cannot give are lost for good, and sessions 
   missing.giveUp({.sessionId = 3, .first = 0, .count = 5});  // unknown session: nothing
   CHECK(missing.lost() == 8);
 }
+
+TEST_CASE("A gap too large to be rings worth fetching is lost at once, not asked for") {
+  MissingRings missing(1000);
+  missing.received(4, 0);
+  missing.received(4, 1ull << 40);  // a sequence no daemon reaches: damaged or foreign
+  CHECK(missing.pending() == 0);
+  CHECK(missing.lost() == (1ull << 40) - 1);
+  CHECK_FALSE(missing.first(32));
+  missing.received(4, (1ull << 40) + 600);  // an ordinary gap after it is still fetched
+  CHECK(missing.pending() == 599);
+  MissingRings late(1000);
+  late.received(5, 5000);  // a station that connected after 5000 rings
+  CHECK(late.pending() == 0);
+  CHECK(late.lost() == 5000);
+}
