@@ -2,5 +2,6 @@
 list(APPEND PIPESCAN_MODULE_TESTS
   ${CMAKE_CURRENT_LIST_DIR}/child_process.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_daemon.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/test_daemon_inputs.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_station.cpp
 )
