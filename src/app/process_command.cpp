@@ -9,7 +9,6 @@
 #include "command_line.h"
 #include "pipescan/common/input_error.h"
 #include "pipescan/io/run_reader.h"
-#include "pipescan/map/ring_colourizer.h"
 #include "pipescan/profile/scan_core.h"
 #include "pipescan/record/mcap_reader.h"
 #include "pipescan/report/scan_output.h"
@@ -132,7 +131,6 @@ int runProcessCommand(const std::vector<std::string>& arguments) {
   io::RunReader reader(line.positional()[0]);
   const geometry::Rig& rig = reader.rig();
   profile::ScanCore core(rig, options);
-  const map::RingColourizer colourizer(rig);
   report::ScanOutputOptions outputOptions;
   outputOptions.nominalDiameterMm = rig.nominalDiameterMm;
   outputOptions.overwrite = line.has("overwrite");
@@ -150,8 +148,7 @@ int runProcessCommand(const std::vector<std::string>& arguments) {
     const auto frame = reader.next();
     if (!frame) break;
     const auto begin = std::chrono::steady_clock::now();
-    core.process(*frame, ring);
-    colourizer.colour(ring, frame->rgb);
+    core.process(*frame, ring);  // colours the ring from frame->rgb too
     processingSeconds +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
     output.addRing(ring);

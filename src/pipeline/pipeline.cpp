@@ -43,7 +43,6 @@ Pipeline::Pipeline(FrameSource& source, RingSink& sink, const PipelineOptions& o
       options_(options),
       stereo_(source.rig(), options.scan),
       fusion_(source.rig(), stereo_.rectification(), options.scan),
-      colourizer_(source.rig()),
       frames_(checkedCount(options.pipeline.framePool, 3, "frame_pool")),
       captureNs_(frames_.size(), 0),
       stereoFrames_(frames_.size()),
@@ -400,8 +399,7 @@ void Pipeline::fusionLoop() {
     const std::int64_t startNs = monotonicNs();
     if (options_.itemHook) options_.itemHook("fusion", options_.itemHookContext);
     profile::RingScan& ring = rings_[ringSlot];
-    fusion_.fuse(stereoFrames_[slot], ring);
-    colourizer_.colour(ring, frames_[slot].rgb);
+    fusion_.fuse(stereoFrames_[slot], frames_[slot].rgb, ring);
     const std::optional<geometry::Plane> plane = fusion_.laserPlane();
     planes_.record(framesFused, plane);
     ++framesFused;

@@ -21,7 +21,8 @@ FusionStage::FusionStage(const geometry::Rig& rig,
       planeEstimator_(options.rayCount, options.plane),
       fitter_(options.section.maxFitPoints, options.section),
       axisEstimator_(options.axis),
-      odometry_(rig.mmPerCount()) {}
+      odometry_(rig.mmPerCount()),
+      colourizer_(rig) {}
 
 std::optional<geometry::Plane> FusionStage::laserPlane() const {
   if (options_.planeSource == LaserPlaneSource::RigIfPresent && rig_.laserPlane) {
@@ -30,7 +31,13 @@ std::optional<geometry::Plane> FusionStage::laserPlane() const {
   return planeEstimator_.plane();
 }
 
-void FusionStage::fuse(const StereoFrame& frame, RingScan& ring) {
+void FusionStage::fuse(const StereoFrame& frame, const cv::Mat& colourBgr, RingScan& ring) {
+  measure(frame, ring);
+  // Also when measure() found no ring: colour() clears every point's colour then.
+  stats_.colouredPoints = static_cast<int>(colourizer_.colour(ring, colourBgr));
+}
+
+void FusionStage::measure(const StereoFrame& frame, RingScan& ring) {
   const auto rays = static_cast<std::size_t>(options_.rayCount);
   if (ring.points.size() != rays) ring.points.assign(rays, RingPoint{});
   stats_ = {};

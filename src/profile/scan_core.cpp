@@ -75,7 +75,7 @@ ScanCore::ScanCore(const geometry::Rig& rig, const ScanCoreOptions& options)
 void ScanCore::process(const FrameSet& frame, RingScan& ring) {
   stereo_.begin(frame, planes_.forFrame(framesSeen_), frame_);
   stereo_.triangulate(0, options_.rayCount, frame_);
-  fusion_.fuse(frame_, ring);
+  fusion_.fuse(frame_, frame.rgb, ring);
   planes_.record(framesSeen_, fusion_.laserPlane());
   ++framesSeen_;
   const FusionStats& fused = fusion_.lastStats();
@@ -85,6 +85,7 @@ void ScanCore::process(const FrameSet& frame, RingScan& ring) {
   stats_.planePoints = fused.planePoints;
   stats_.fusedPoints = fused.fusedPoints;
   stats_.rejectedPoints = fused.rejectedPoints;
+  stats_.colouredPoints = fused.colouredPoints;
   stats_.planeUpdated = fused.planeUpdated;
 }
 

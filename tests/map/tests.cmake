@@ -3,7 +3,6 @@ list(APPEND PIPESCAN_MODULE_TESTS
   ${CMAKE_CURRENT_LIST_DIR}/test_cross_section_frame.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_defect_segmentation.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_map_memory.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/test_ring_colourizer.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_ring_mesher.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_run_metrics.cpp
 )

@@ -95,14 +95,12 @@ TEST_CASE("The pipeline's threads give exactly the rings of the sequential scan 
 
   sim::Simulator simulator(params);
   profile::ScanCore core(simulator.rig(), options.scan);
-  const map::RingColourizer colourizer(simulator.rig());
   FrameSet frame;
   profile::RingScan ring;
   int valid = 0;
   for (std::int64_t k = 0; k < kFrames; ++k) {
     simulator.render(k, frame);
     core.process(frame, ring);
-    colourizer.colour(ring, frame.rgb);
     requireSameRing(sink.rings[static_cast<std::size_t>(k)], ring);
     CHECK(sink.timings[static_cast<std::size_t>(k)].sequence == static_cast<std::uint64_t>(k));
     valid += ring.valid ? 1 : 0;

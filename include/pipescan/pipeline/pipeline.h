@@ -11,7 +11,6 @@
 
 #include "pipescan/common/frame_set.h"
 #include "pipescan/config/daemon_config.h"
-#include "pipescan/map/ring_colourizer.h"
 #include "pipescan/pipeline/frame_source.h"
 #include "pipescan/pipeline/index_queue.h"
 #include "pipescan/pipeline/wake_event.h"
@@ -166,7 +165,6 @@ class Pipeline {
 
   profile::StereoStage stereo_;
   profile::FusionStage fusion_;
-  map::RingColourizer colourizer_;
 
   std::vector<FrameSet> frames_;                    // frame pool
   std::vector<std::int64_t> captureNs_;             // per frame slot

@@ -2,12 +2,15 @@
 
 #include <optional>
 
+#include <opencv2/core/mat.hpp>
+
 #include "pipescan/geometry/plane.h"
 #include "pipescan/geometry/rig.h"
 #include "pipescan/geometry/stereo_rectification.h"
 #include "pipescan/profile/axis_estimator.h"
 #include "pipescan/profile/cross_section_fitter.h"
 #include "pipescan/profile/odometry.h"
+#include "pipescan/profile/ring_colourizer.h"
 #include "pipescan/profile/ring_scan.h"
 #include "pipescan/profile/scan_core_options.h"
 #include "pipescan/profile/stereo_frame.h"
@@ -21,21 +24,25 @@ struct FusionStats {
   int planePoints = 0;     ///< Points measured by the laser plane alone.
   int fusedPoints = 0;     ///< Stereo and plane combined.
   int rejectedPoints = 0;  ///< Stereo and plane depths disagreed: no point.
+  int colouredPoints = 0;  ///< Points given a colour from the colour image.
   bool planeUpdated = false;
 };
 
 /// The scan core's second half, on a StereoFrame: the laser plane (online estimate from the
 /// well-conditioned stereo points, or rig.yaml's), the inverse-variance fusion of stereo and
 /// plane ranges along each left ray, odometry, the robust cross-section perpendicular to the
-/// estimated pipe axis and the robot pose. Frames must come in capture order (the plane and
-/// the axis are filters). Everything is allocated at construction. Bound to one thread.
+/// estimated pipe axis, the robot pose, and each point's colour from the colour image. Frames
+/// must come in capture order (the plane and the axis are filters). Everything is allocated at
+/// construction. Bound to one thread.
 class FusionStage {
  public:
   FusionStage(const geometry::Rig& rig, const geometry::StereoRectification& rectification,
               const ScanCoreOptions& options);
 
-  /// Measures `frame` into `ring` (whose points are sized to the ray count once).
-  void fuse(const StereoFrame& frame, RingScan& ring);
+  /// Measures `frame` into `ring` (whose points are sized to the ray count once) and colours its
+  /// points from `colourBgr`, the colour image of the same frame set (RingColourizer::colour:
+  /// an empty image, or one not of the rig's colour size and CV_8UC3, colours nothing).
+  void fuse(const StereoFrame& frame, const cv::Mat& colourBgr, RingScan& ring);
 
   /// The laser plane in use now (rig or estimate), if any.
   std::optional<geometry::Plane> laserPlane() const;
@@ -43,6 +50,9 @@ class FusionStage {
   const FusionStats& lastStats() const { return stats_; }
 
  private:
+  // Everything but the colour: the plane, the points, the section, the axis and the pose.
+  void measure(const StereoFrame& frame, RingScan& ring);
+
   const geometry::Rig rig_;
   const ScanCoreOptions options_;
   const double focalPx_;
@@ -50,6 +60,7 @@ class FusionStage {
   CrossSectionFitter fitter_;
   AxisEstimator axisEstimator_;
   Odometry odometry_;
+  RingColourizer colourizer_;
   FusionStats stats_;
 };
 

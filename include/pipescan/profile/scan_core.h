@@ -24,6 +24,7 @@ struct ScanCoreStats {
   int planePoints = 0;   ///< Points measured by the laser plane alone.
   int fusedPoints = 0;
   int rejectedPoints = 0;  ///< Stereo and plane depths disagreed: no point.
+  int colouredPoints = 0;  ///< Points given a colour from the colour image.
   bool planeUpdated = false;
 };
 
@@ -60,14 +61,15 @@ std::optional<geometry::Plane> fixedLaserPlane(const geometry::Rig& rig,
 /// The scan core: one stereo frame set -> one measured cross-section (RingScan). Runs the same
 /// code for `pipescan process` and the daemon: the StereoStage (stripe extraction, rectification,
 /// row stereo, triangulation) then the FusionStage (laser plane, fusion along each ray,
-/// cross-section perpendicular to the pipe axis, robot pose, odometry); the daemon runs the two
-/// on different threads with the same plane lag and gets the same rings.
+/// cross-section perpendicular to the pipe axis, robot pose, odometry, colour); the daemon runs
+/// the two on different threads with the same plane lag and gets the same rings.
 /// Everything is allocated at construction; no heap allocation per frame. Bound to one thread.
 class ScanCore {
  public:
   ScanCore(const geometry::Rig& rig, const ScanCoreOptions& options);
 
-  /// Measures one frame set into `ring` (whose points are sized to rayCount once).
+  /// Measures one frame set into `ring` (whose points are sized to rayCount once), coloured
+  /// from frame.rgb when it holds the rig's colour image (else every point has no colour).
   void process(const FrameSet& frame, RingScan& ring);
 
   int rayCount() const { return options_.rayCount; }

@@ -9,12 +9,12 @@
 
 #include "pipescan/geometry/rig.h"
 #include "pipescan/geometry/rigid_transform.h"
-#include "pipescan/map/ring_colourizer.h"
+#include "pipescan/profile/ring_colourizer.h"
 #include "pipescan/profile/ring_scan.h"
 
 using pipescan::geometry::CameraModel;
 using pipescan::geometry::Rig;
-using pipescan::map::RingColourizer;
+using pipescan::profile::RingColourizer;
 using pipescan::profile::RingScan;
 
 namespace {
@@ -113,7 +113,7 @@ cv::Point2d opencvProjection(const Rig& rig, const Eigen::Vector3f& point) {
 }  // namespace
 
 TEST_CASE("sampled ring colours match the texture truth within quantisation and interpolation",
-          "[map][colour]") {
+          "[profile][colour]") {
   const Rig rig = colourRig();
   const cv::Mat image = renderTexturedPipe(rig);
   RingScan ring = wallRing(1440);
@@ -200,7 +200,7 @@ TEST_CASE("sampled ring colours match the texture truth within quantisation and 
 }
 
 TEST_CASE("points behind the camera, beyond the lens model or without an image get no colour",
-          "[map][colour]") {
+          "[profile][colour]") {
   Rig rig = colourRig();
   rig.rgbFromLeft = {};
   rig.rgb.distortion = {-0.6, 0.0, 0.0, 0.0, 0.0};
@@ -234,5 +234,5 @@ TEST_CASE("points behind the camera, beyond the lens model or without an image g
   CHECK(colourizer.colour(ring, cv::Mat()) == 0);
   CHECK_FALSE(ring.points[0].hasColour);
   const cv::Mat wrongSize(100, 100, CV_8UC3, cv::Scalar::all(0));
-  CHECK(pipescan::map::colourRing(ring, wrongSize, rig) == 0);
+  CHECK(pipescan::profile::colourRing(ring, wrongSize, rig) == 0);
 }

@@ -1,4 +1,4 @@
-#include "pipescan/map/ring_colourizer.h"
+#include "pipescan/profile/ring_colourizer.h"
 
 #include <algorithm>
 #include <array>
@@ -6,7 +6,7 @@
 
 #include <opencv2/core.hpp>
 
-namespace pipescan::map {
+namespace pipescan::profile {
 
 namespace {
 
@@ -61,11 +61,11 @@ bool RingColourizer::projectToColourImage(const Eigen::Vector3d& pointInRig,
   return true;
 }
 
-std::size_t RingColourizer::colour(profile::RingScan& ring, const cv::Mat& bgr) const {
+std::size_t RingColourizer::colour(RingScan& ring, const cv::Mat& bgr) const {
   const bool usable = !bgr.empty() && bgr.type() == CV_8UC3 && bgr.cols == camera_.widthPx &&
                       bgr.rows == camera_.heightPx && bgr.cols >= 2 && bgr.rows >= 2;
   std::size_t coloured = 0;
-  for (profile::RingPoint& point : ring.points) {
+  for (RingPoint& point : ring.points) {
     point.hasColour = false;
     point.red = point.green = point.blue = 0;
     if (!usable || !point.valid) continue;
@@ -97,8 +97,8 @@ std::size_t RingColourizer::colour(profile::RingScan& ring, const cv::Mat& bgr) 
   return coloured;
 }
 
-std::size_t colourRing(profile::RingScan& ring, const cv::Mat& bgr, const geometry::Rig& rig) {
+std::size_t colourRing(RingScan& ring, const cv::Mat& bgr, const geometry::Rig& rig) {
   return RingColourizer(rig).colour(ring, bgr);
 }
 
-}  // namespace pipescan::map
+}  // namespace pipescan::profile

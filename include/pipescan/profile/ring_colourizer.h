@@ -9,9 +9,10 @@
 #include "pipescan/geometry/rig.h"
 #include "pipescan/profile/ring_scan.h"
 
-namespace pipescan::map {
+namespace pipescan::profile {
 
-/// Colours the points of a ring from the colour image of the same frame set (RGB-D mapping).
+/// Colours the points of a ring from the colour image of the same frame set (RGB-D mapping);
+/// the scan core's last step (FusionStage::fuse), so every caller gets the same colours.
 /// Each valid point is moved into the colour camera's frame (rig.rgbFromLeft), projected with
 /// the colour camera's full model (intrinsics and Brown-Conrady distortion,
 /// geometry::CameraModel::project) and sampled bilinearly. Points behind the camera, outside the
@@ -28,7 +29,7 @@ class RingColourizer {
   /// Colours every valid point of `ring` from `bgr`, the CV_8UC3 BGR image of the same frame
   /// set, of the rig's colour image size. Returns the number of points coloured. An empty image,
   /// or one of another size or type, colours nothing (all points get hasColour = false).
-  std::size_t colour(profile::RingScan& ring, const cv::Mat& bgr) const;
+  std::size_t colour(RingScan& ring, const cv::Mat& bgr) const;
 
   /// Raw pixel of a rig-frame point in the colour image, or false when the point is behind the
   /// camera or outside the lens model's valid field. Does not check the image bounds.
@@ -42,6 +43,6 @@ class RingColourizer {
 
 /// Convenience for one-off use: builds a RingColourizer from `rig` and colours `ring` (this
 /// precomputation runs on every call; keep a RingColourizer in real-time code).
-std::size_t colourRing(profile::RingScan& ring, const cv::Mat& bgr, const geometry::Rig& rig);
+std::size_t colourRing(RingScan& ring, const cv::Mat& bgr, const geometry::Rig& rig);
 
-}  // namespace pipescan::map
+}  // namespace pipescan::profile
