@@ -5,6 +5,7 @@ list(APPEND PIPESCAN_RUNTIME_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/sequence_gaps.cpp
   ${CMAKE_CURRENT_LIST_DIR}/sim_source.cpp
   ${CMAKE_CURRENT_LIST_DIR}/slot_pool.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/stage_table.cpp
   ${CMAKE_CURRENT_LIST_DIR}/tether_sink.cpp
   ${CMAKE_CURRENT_LIST_DIR}/thread_placement.cpp
   ${CMAKE_CURRENT_LIST_DIR}/wake_event.cpp
