@@ -33,7 +33,7 @@ StageSupervisor::StageSupervisor(Options options) : options_(options) {
   }
 }
 
-StageHeartbeat& StageSupervisor::registerStage(const std::string& name) {
+StageSupervisor::Stage& StageSupervisor::addStage(const std::string& name) {
   if (name.empty()) throw std::invalid_argument("StageSupervisor: a stage needs a name");
   for (const auto& stage : stages_) {
     if (stage->name == name) {
@@ -42,13 +42,23 @@ StageHeartbeat& StageSupervisor::registerStage(const std::string& name) {
   }
   stages_.push_back(std::make_unique<Stage>());
   stages_.back()->name = name;
-  return stages_.back()->heartbeat;
+  return *stages_.back();
+}
+
+StageHeartbeat& StageSupervisor::registerStage(const std::string& name) {
+  Stage& stage = addStage(name);
+  stage.heartbeat = &stage.ownHeartbeat;
+  return stage.ownHeartbeat;
+}
+
+void StageSupervisor::watchStage(const std::string& name, const StageHeartbeat& heartbeat) {
+  addStage(name).heartbeat = &heartbeat;
 }
 
 SupervisorVerdict StageSupervisor::check(Clock::time_point now) {
   SupervisorVerdict verdict;
   for (const auto& stage : stages_) {
-    const StageProgress progress = stage->heartbeat.read();
+    const StageProgress progress = stage->heartbeat->read();
     // Idle, progressing or seen for the first time: the stall timer restarts now. Timing from
     // the last check that saw the stage idle (work appeared after it), not from its last item
     // (possibly long before an idle spell), is what makes a long idle period harmless.

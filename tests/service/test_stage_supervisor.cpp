@@ -141,3 +141,39 @@ TEST_CASE("StageSupervisor rejects bad stages and timeouts", "[service]") {
                     Catch::Contains("stage 'fusion' is registered twice"));
   CHECK_THROWS_AS(supervisor.registerStage(""), std::invalid_argument);
 }
+
+TEST_CASE("The supervisor reads a heartbeat its stage owns, as the stage beats it", "[service]") {
+  auto supervisor = makeSupervisor(1s);
+  StageHeartbeat fusion;  // lives with the stage, as the pipeline's do
+  StageHeartbeat publish;
+  supervisor.watchStage("fusion", fusion);
+  supervisor.watchStage("publish", publish);
+  fusion.setWaiting(1);
+  CHECK(supervisor.check(t0).healthy());
+  const auto stalled = supervisor.check(t0 + 1s);
+  REQUIRE(stalled.stalled.size() == 1);
+  CHECK(stalled.stalled[0].stage == "fusion");
+  fusion.beat(0);
+  CHECK(supervisor.check(t0 + 2s).healthy());
+  CHECK(supervisor.stageNames() == std::vector<std::string>{"fusion", "publish"});
+  CHECK_THROWS_WITH(supervisor.watchStage("fusion", publish),
+                    Catch::Contains("stage 'fusion' is registered twice"));
+  CHECK_THROWS_AS(supervisor.watchStage("", publish), std::invalid_argument);
+}
+
+TEST_CASE("A heartbeat keeps a stage's drops, busy time and last progress", "[service]") {
+  StageHeartbeat stage;
+  CHECK(stage.read().processed == 0);
+  CHECK(stage.read().lastProgressNs == 0);  // none yet
+  stage.finishItem(1'000, 4'000, 2);
+  stage.finishItem(10'000, 10'500, 0);
+  stage.countDropped();
+  stage.countDropped(2);
+  const auto progress = stage.read();
+  CHECK(progress.processed == 2);
+  CHECK(progress.waiting == 0);
+  CHECK(progress.busyNs == 3'500);
+  CHECK(progress.lastProgressNs == 10'500);
+  CHECK(progress.dropped == 3);
+  CHECK(sizeof(StageHeartbeat) == 64);  // one cache line per stage, shared with no other stage
+}

@@ -40,8 +40,8 @@ struct SupervisorVerdict {
 /// the stage progress or idle. So it is accurate to one check period: check several times per
 /// stallTimeout (the daemon's main loop checks every 100 ms or so).
 ///
-/// Thread-safety: registerStage() and check() are bound to one thread (the daemon's main
-/// thread), and all stages are registered before the stage threads start. Each returned
+/// Thread-safety: registerStage(), watchStage() and check() are bound to one thread (the
+/// daemon's main thread), and all stages are registered before the stage threads start. Each
 /// StageHeartbeat is written by its stage's thread concurrently with check() (lock-free).
 class StageSupervisor {
  public:
@@ -59,6 +59,10 @@ class StageSupervisor {
   /// Adds a stage and returns the heartbeat its thread writes; the reference stays valid for
   /// the supervisor's lifetime. Throws std::invalid_argument for an empty or duplicate name.
   StageHeartbeat& registerStage(const std::string& name);
+  /// Adds a stage whose heartbeat lives elsewhere (the pipeline's stages own theirs): check()
+  /// reads `heartbeat`, which must outlive the supervisor. Throws std::invalid_argument for an
+  /// empty or duplicate name.
+  void watchStage(const std::string& name, const StageHeartbeat& heartbeat);
 
   /// Samples every heartbeat at `now` (monotonic, non-decreasing from call to call) and
   /// returns the stalled stages. The first check starts every stage's timer.
@@ -71,10 +75,13 @@ class StageSupervisor {
  private:
   struct Stage {
     std::string name;
-    StageHeartbeat heartbeat;
+    StageHeartbeat ownHeartbeat;                // registerStage()'s
+    const StageHeartbeat* heartbeat = nullptr;  // the one check() reads
     std::uint64_t lastProcessed = 0;
     std::optional<Clock::time_point> lastProgressAt;  // or when work appeared; unset until seen
   };
+
+  Stage& addStage(const std::string& name);
 
   Options options_;
   std::vector<std::unique_ptr<Stage>> stages_;  // unique_ptr: heartbeats never move
