@@ -193,7 +193,7 @@ TEST_CASE("Rendering ahead on several threads delivers the simulator's frames in
     REQUIRE(source.next(delivered, std::chrono::seconds(30)) == pipeline::SourceStatus::Frame);
     simulator.render(k, expected);
     CHECK(delivered.index == k);
-    CHECK(delivered.timestampNs == expected.timestampNs);
+    // The stamp is the delivery time, not the simulator's (test_sim_source_time.cpp).
     CHECK(delivered.encoderCounts == expected.encoderCounts);
     CHECK(cv::norm(delivered.left, expected.left, cv::NORM_INF) == 0.0);
     CHECK(cv::norm(delivered.rgb, expected.rgb, cv::NORM_INF) == 0.0);
