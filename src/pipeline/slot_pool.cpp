@@ -43,6 +43,14 @@ std::optional<std::uint32_t> SlotPool::take(std::chrono::nanoseconds wait) {
   }
 }
 
+bool SlotPool::awaitFree(std::chrono::nanoseconds timeout) {
+  if (const std::optional<std::uint32_t> slot = take(timeout)) {
+    free_.push_back(*slot);  // where take() found it: reserved, never allocates
+    return true;
+  }
+  return false;
+}
+
 bool SlotPool::putBack(std::uint32_t slot) noexcept {
   if (slot >= slots_ || free_.size() >= slots_) return false;
   free_.push_back(slot);

@@ -24,7 +24,7 @@ class IndexQueue {
   /// Producer: appends `index` and wakes the consumer; false when full (nothing was pushed).
   /// The caller decides what a full queue means: a drop it counts, a retry, or a proven
   /// invariant (a queue sized to its pool cannot fill).
-  bool push(std::uint32_t index) {
+  [[nodiscard]] bool push(std::uint32_t index) {
     if (!queue_.push(index)) return false;
     event_.notify();
     return true;

@@ -39,6 +39,9 @@ class SlotPool {
   /// up to `wait` for one to come back (0: does not wait). nullopt: none within `wait`.
   [[nodiscard]] std::optional<std::uint32_t> take(
       std::chrono::nanoseconds wait = std::chrono::nanoseconds::zero());
+  /// Owner: waits up to `timeout` until a slot is free, without taking it (a stage that looks
+  /// at other things, a stop request, between waits). True when one is free.
+  bool awaitFree(std::chrono::nanoseconds timeout);
   /// Owner: returns a slot it took and did not hand on (a frame the drop policy discards).
   /// False (nothing changed) when `slot` is out of range or every slot is already free.
   [[nodiscard]] bool putBack(std::uint32_t slot) noexcept;
