@@ -377,7 +377,8 @@ int runStationCommand(const std::vector<std::string>& arguments) {
       const int read = follower.follow(*stream, std::chrono::milliseconds(50), undecodable);
       if (stream->ended() && live.ended) {
         if (endedAt == Clock::time_point{}) endedAt = now;
-        const bool settled = live.backfillPending == 0 ||
+        // Without a backfill channel nothing more will come: missing rings stay missing.
+        const bool settled = !live.backfillEnabled || live.backfillPending == 0 ||
                              now - endedAt > std::chrono::duration<double>(backfillWaitS);
         if (settled && read == 0) {
           endReason = "the daemon's source ended";

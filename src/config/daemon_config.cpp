@@ -135,6 +135,7 @@ void readThreads(TableReader table, ThreadsConfig& threads) {
 void readTether(TableReader table, TetherConfig& tether) {
   table.readString("endpoint", tether.endpoint);
   table.readString("control_endpoint", tether.controlEndpoint);
+  table.readString("backfill_endpoint", tether.backfillEndpoint);
   table.readInteger("send_hwm", tether.sendHighWaterMark, 1, 100000);
   table.readNumber("status_hz", tether.statusHz, 0.1, 50.0);
   table.finish();
@@ -309,6 +310,15 @@ void checkConsistency(const DaemonConfig& config, const ReadContext& context) {
   check.endpoint("tether.control_endpoint", config.tether.controlEndpoint, true);
   check.require(config.tether.endpoint != config.tether.controlEndpoint, "tether.control_endpoint",
                 "must differ from tether.endpoint (both \"" + config.tether.endpoint + "\")");
+  check.endpoint("tether.backfill_endpoint", config.tether.backfillEndpoint, true);
+  for (const auto& [key, other] :
+       {std::pair{"tether.endpoint", &config.tether.endpoint},
+        std::pair{"tether.control_endpoint", &config.tether.controlEndpoint}}) {
+    check.require(
+        config.tether.backfillEndpoint.empty() || config.tether.backfillEndpoint != *other,
+        "tether.backfill_endpoint",
+        std::string("must differ from ") + key + " (both \"" + *other + "\")");
+  }
 
   check.require(!config.recorder.enabled || !config.recorder.directory.empty(),
                 "recorder.directory", "must be set when recorder.enabled = true, got \"\"");

@@ -2,8 +2,11 @@
 
 #include <time.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <memory>
 #include <random>
 #include <stdexcept>
@@ -24,6 +27,7 @@
 #include "pipescan/service/stage_supervisor.h"
 #include "pipescan/service/stall_injector.h"
 #include "pipescan/sim/scenario.h"
+#include "pipescan/tether/backfill_server.h"
 #include "pipescan/tether/control_server.h"
 #include "pipescan/tether/publisher.h"
 #include "pipescan/wire/control.h"
@@ -80,6 +84,58 @@ record::RecorderOptions recorderOptions(const config::DaemonConfig& config) {
   options.rotateAgeNs = static_cast<std::uint64_t>(config.recorder.rotateMinutes * 60e9);
   options.minFreeBytes = static_cast<std::uint64_t>(config.recorder.minFreeMb * 1024.0 * 1024.0);
   return options;
+}
+
+// PIPESCAN_FAULT_TETHER_OUTAGE=START@DURATION (seconds after start; tests only): nothing goes on
+// the tether for DURATION seconds from START on, as in a tether outage; the recorder still gets
+// everything, so a station can backfill it.
+constexpr const char* kOutageVariable = "PIPESCAN_FAULT_TETHER_OUTAGE";
+
+void armTetherOutage(pipeline::TetherSinkOptions& options) {
+  const char* value = std::getenv(kOutageVariable);
+  if (!value || !*value) return;
+  const std::string text = value;
+  const auto at = text.find('@');
+  char* end = nullptr;
+  const double startS = at == std::string::npos ? -1.0 : std::strtod(text.c_str(), &end);
+  const bool startOk = at != std::string::npos && end == text.c_str() + at && startS >= 0.0;
+  const double durationS = startOk ? std::strtod(text.c_str() + at + 1, &end) : -1.0;
+  if (!startOk || *end != '\0' || !(durationS > 0.0) || startS > 1e6 || durationS > 1e6) {
+    throw InputError(std::string(kOutageVariable) + " must be START@DURATION in seconds (e.g. " +
+                     "\"2@5\"), got \"" + text + "\"");
+  }
+  options.tetherOutageStartNs = options.startNs + static_cast<std::int64_t>(startS * 1e9);
+  options.tetherOutageEndNs =
+      options.tetherOutageStartNs + static_cast<std::int64_t>(durationS * 1e9);
+  log("fault injection armed: " + std::string(kOutageVariable) + "=" + text);
+}
+
+// After a finite source (sim, replay) ends, stations may still be fetching the rings they
+// missed: the daemon answers while they ask (a request in the last 2 s), at most this long,
+// and keeps publishing its final status so that a station that lost the first one learns it.
+constexpr auto kBackfillLinger = std::chrono::seconds(60);
+constexpr auto kBackfillQuiet = std::chrono::seconds(2);
+
+void lingerForBackfill(const tether::BackfillServer& backfill, pipeline::TetherSink& sink,
+                       tether::ControlServer* control, service::ShutdownSignals& signals) {
+  const auto ended = std::chrono::steady_clock::now();
+  bool said = false;
+  for (;;) {
+    const auto now = std::chrono::steady_clock::now();
+    const auto quietSince = std::max(ended, backfill.lastRequest());
+    if (now - quietSince >= kBackfillQuiet || now - ended >= kBackfillLinger) break;
+    if (!said && backfill.lastRequest() > ended) {
+      log("backfill: a station is still fetching rings; waiting for it");
+      said = true;
+    }
+    if (control) {
+      control->poll(50);
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    sink.tick();  // the final status again, once per status period
+    if (signals.wait(std::chrono::nanoseconds(0))) break;
+  }
 }
 
 // The stall injector as the pipeline's per-item hook (PIPESCAN_FAULT_STALL, tests only).
@@ -211,7 +267,23 @@ int runDaemon(const config::DaemonConfig& config) {
   sinkOptions.statusHz = config.tether.statusHz;
   sinkOptions.sessionId = (static_cast<std::uint64_t>(entropy()) << 32) ^ entropy();
   sinkOptions.startNs = startNs;
+  armTetherOutage(sinkOptions);
   pipeline::TetherSink sink(publisher.get(), recorder.get(), sinkOptions);
+
+  // Rings a station missed are served from this run's recording (not from earlier runs' files:
+  // indexing them would compete with the recorder for the disk).
+  std::unique_ptr<tether::BackfillServer> backfill;
+  if (!config.tether.backfillEndpoint.empty()) {
+    if (recorder) {
+      backfill = std::make_unique<tether::BackfillServer>(tether::BackfillServerOptions{
+          .endpoint = config.tether.backfillEndpoint,
+          .recordingDirectory = config.recorder.directory,
+          .since = std::filesystem::file_time_type::clock::now() - std::chrono::seconds(1)});
+      log("backfill: answering on " + backfill->boundEndpoint() + " from the recording");
+    } else {
+      log("backfill: off (it serves the recording, and the recorder is disabled)");
+    }
+  }
 
   service::StallInjector injector;
   pipeline::PipelineOptions options;
@@ -332,6 +404,15 @@ int runDaemon(const config::DaemonConfig& config) {
     const record::RecorderState state = recorder->state();
     log("recorder: " + std::to_string(state.messagesWritten) + " messages, " +
         std::to_string(state.filesWritten) + " files in " + config.recorder.directory);
+  }
+  if (backfill && !signal) lingerForBackfill(*backfill, sink, control.get(), signals);
+  if (backfill) {
+    const tether::BackfillCounters served = backfill->counters();
+    if (served.requests > 0) {
+      log("backfill: " + std::to_string(served.ringsServed) + " rings served in " +
+          std::to_string(served.requests) + " requests, " + std::to_string(served.ringsMissing) +
+          " asked for but not in the recording");
+    }
   }
   return 0;
 }

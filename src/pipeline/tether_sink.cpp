@@ -74,7 +74,7 @@ void TetherSink::publishRing(const profile::RingScan& ring, const RingTiming& ti
   meta.publishTimeNs = monotonicNs();
   meta.sessionId = options_.sessionId;
   const std::string& payload = encoder_.encode(ring, meta);
-  if (publisher_) publisher_->publish(wire::kRingTopic, payload);
+  if (publisher_ && tetherUp(meta.publishTimeNs)) publisher_->publish(wire::kRingTopic, payload);
   if (recorder_) {
     recorder_->write(ringChannel_, unixNs(), static_cast<std::uint64_t>(meta.publishTimeNs),
                      bytes(payload));
@@ -141,7 +141,7 @@ void TetherSink::sendMarks() {
   }
   for (const auto& mark : marks) {
     const std::string payload = wire::encodeMark(mark);
-    if (publisher_) publisher_->publish(wire::kMarkTopic, payload);
+    if (publisher_ && tetherUp(monotonicNs())) publisher_->publish(wire::kMarkTopic, payload);
     if (recorder_) {
       recorder_->write(markChannel_, unixNs(), static_cast<std::uint64_t>(mark.timeNs),
                        bytes(payload));
@@ -225,7 +225,7 @@ void TetherSink::buildAndSendStatus() {
     }
   }
   const std::string payload = wire::encodeStatus(status);
-  if (publisher_) publisher_->publish(wire::kStatusTopic, payload);
+  if (publisher_ && tetherUp(status.timeNs)) publisher_->publish(wire::kStatusTopic, payload);
   if (recorder_) {
     recorder_->write(statusChannel_, unixNs(), static_cast<std::uint64_t>(status.timeNs),
                      bytes(payload));
@@ -234,9 +234,18 @@ void TetherSink::buildAndSendStatus() {
   latest_ = std::move(status);
 }
 
+bool TetherSink::tetherUp(std::int64_t nowNs) const {
+  return nowNs < options_.tetherOutageStartNs || nowNs >= options_.tetherOutageEndNs;
+}
+
 wire::DaemonStatus TetherSink::latestStatus() const {
   const std::lock_guard lock(mutex_);
-  return latest_;
+  wire::DaemonStatus status = latest_;
+  // What changed since it was built (a command the control channel just carried out).
+  status.state = state_;
+  status.distanceMm = distanceMm_;
+  status.marks = markCount_;
+  return status;
 }
 
 void TetherSink::setState(const std::string& state) {

@@ -129,6 +129,7 @@ priority = 99
 [tether]
 endpoint = "ipc:///run/pipescan/ring"
 control_endpoint = ""
+backfill_endpoint = "ipc:///run/pipescan/backfill"
 send_hwm = 1000
 status_hz = 5
 

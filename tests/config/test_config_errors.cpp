@@ -150,6 +150,12 @@ TEST_CASE("tether endpoints must be ZeroMQ endpoints and distinct", "[config]") 
   CHECK(configError("[tether]\ncontrol_endpoint = \"tcp://*:5560\"\n") ==
         "test.toml:2:20: tether.control_endpoint must differ from tether.endpoint (both "
         "\"tcp://*:5560\")");
+  CHECK(configError("[tether]\nbackfill_endpoint = \"tcp://*:5561\"\n") ==
+        "test.toml:2:21: tether.backfill_endpoint must differ from tether.control_endpoint (both "
+        "\"tcp://*:5561\")");
+  CHECK(configError("[tether]\nbackfill_endpoint = \"tcp://*:99999\"\n") ==
+        "test.toml:2:21: tether.backfill_endpoint must have a TCP port 1..65535 (or * for one the "
+        "system picks), got \"99999\" in \"tcp://*:99999\"");
 }
 
 TEST_CASE("a tcp endpoint needs an interface and a port 1..65535 or *", "[config]") {

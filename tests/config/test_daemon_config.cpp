@@ -28,6 +28,7 @@ TEST_CASE("an empty config gives the documented defaults", "[config]") {
   CHECK(config.threads.capture.cpu == -1);
   CHECK(config.threads.capture.policy == SchedPolicy::Other);
   CHECK(config.tether.endpoint == "tcp://*:5560");
+  CHECK(config.tether.backfillEndpoint == "tcp://*:5562");
   CHECK(config.recorder.directory == "/var/lib/pipescan/recordings");
 }
 
@@ -133,6 +134,7 @@ TEST_CASE("every key is read into its member", "[config]") {
 
   CHECK(c.tether.endpoint == "ipc:///run/pipescan/ring");
   CHECK(c.tether.controlEndpoint.empty());
+  CHECK(c.tether.backfillEndpoint == "ipc:///run/pipescan/backfill");
   CHECK(c.tether.sendHighWaterMark == 1000);
   CHECK(c.tether.statusHz == 5.0);
 

@@ -44,6 +44,7 @@ std::filesystem::path writeConfig(const testing::TempDir& dir, const std::string
   file << "[scan]\nrays = 1000\n"
        << "[tether]\nendpoint = \"ipc://" << (dir / "tether").string() << "\"\n"
        << "control_endpoint = \"ipc://" << (dir / "control").string() << "\"\n"
+       << "backfill_endpoint = \"ipc://" << (dir / "backfill").string() << "\"\n"
        << "[recorder]\ndirectory = \"" << (dir / "rec").string() << "\"\n"
        << extra;
   return path;
@@ -373,4 +374,40 @@ TEST_CASE("The station survives a daemon restart and continues the map after it"
   // counted as lost, not missing from the count).
   CHECK(rows >= 21);
   CHECK(station.log().find(std::to_string(rows) + " rings") != std::string::npos);
+}
+
+TEST_CASE("A control reply carries the daemon's state after the command, not before it") {
+  testing::TempDir dir("pipescand-reply-state");
+  const auto config = writeConfig(dir, "[service]\nstart_scanning = false\n");
+  ChildProcess daemon(builtProgram("src/daemon/pipescand"),
+                      {"--config", config.string(), "--set", "recorder.enabled=false"}, {},
+                      dir / "daemon.log");
+  INFO(daemon.log());
+  wire::ControlRequest status;
+  status.command = wire::Command::Status;
+  const auto deadline = std::chrono::steady_clock::now() + 60s;
+  std::string reply;
+  std::string error;
+  while (!tether::requestControl("ipc://" + (dir / "control").string(),
+                                 wire::encodeControlRequest(status), reply, 1s, error)) {
+    REQUIRE(std::chrono::steady_clock::now() < deadline);
+  }
+  wire::ControlRequest start;
+  start.command = wire::Command::Start;
+  const auto started = control(dir, start);
+  REQUIRE(started.status);
+  CHECK(started.status->state == "scanning");
+  wire::ControlRequest stop;
+  stop.command = wire::Command::Stop;
+  const auto stopped = control(dir, stop);
+  REQUIRE(stopped.status);
+  CHECK(stopped.status->state == "paused");
+  wire::ControlRequest mark;
+  mark.command = wire::Command::Mark;
+  mark.label = "joint 4";
+  const auto marked = control(dir, mark);
+  REQUIRE(marked.status);
+  CHECK(marked.status->marks == 1);
+  daemon.signal(SIGTERM);
+  CHECK(daemon.wait(10s) == 0);
 }

@@ -35,6 +35,7 @@ std::filesystem::path writeConfig(const testing::TempDir& dir, const std::string
        << "[scan]\nrays = 1000\n"
        << "[tether]\nendpoint = \"ipc://" << (dir / "tether").string() << "\"\n"
        << "control_endpoint = \"ipc://" << (dir / "control").string() << "\"\n"
+       << "backfill_endpoint = \"ipc://" << (dir / "backfill").string() << "\"\n"
        << "[recorder]\ndirectory = \"" << (dir / "rec").string() << "\"\n"
        << extra;
   return path;

@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "child_process.h"
+#include "pipescan/record/mcap_reader.h"
 #include "support/temp_dir.h"
 
 namespace {
@@ -27,14 +28,19 @@ std::string fileText(const std::filesystem::path& path) {
 }
 
 // A daemon on the simulated rig, paced like a camera and never ending by itself, publishing
-// on IPC endpoints private to the test.
-std::filesystem::path endlessDaemonConfig(const pipescan::testing::TempDir& dir) {
+// on IPC endpoints private to the test. `prerender` > 0: that many frame sets rendered at start
+// and cycled, so that the pace holds however busy the machine is (the renderer makes 4 to 13
+// frame sets a second per core).
+std::filesystem::path endlessDaemonConfig(const pipescan::testing::TempDir& dir,
+                                          int prerender = 0) {
   const auto path = dir / "pipescand.toml";
   std::ofstream file(path);
   file << "[source]\nkind = \"sim\"\n[source.sim]\nscenario = \"defects_300\"\npaced = true\n"
-          "fps = 30\n[scan]\nrays = 1000\n"
+          "fps = 30\nprerender = "
+       << prerender << "\n[scan]\nrays = 1000\n"
        << "[tether]\nendpoint = \"ipc://" << (dir / "tether").string() << "\"\n"
        << "control_endpoint = \"ipc://" << (dir / "control").string() << "\"\n"
+       << "backfill_endpoint = \"\"\n"
        << "[recorder]\nenabled = false\n";
   return path;
 }
@@ -51,6 +57,58 @@ bool waitForProfileRows(const std::filesystem::path& out, int rows, std::chrono:
     std::this_thread::sleep_for(100ms);
   }
   return false;
+}
+
+// A daemon on the simulated rig that delivers `frames` frame sets and then ends, recording into
+// dir/rec and answering backfill on dir/backfill: `prerender` frame sets rendered at start and
+// cycled, delivered as fast as the pipeline goes, or at 30 fps when `paced`.
+std::filesystem::path finiteDaemonConfig(const pipescan::testing::TempDir& dir, int frames,
+                                         int prerender, bool paced) {
+  const auto path = dir / "pipescand.toml";
+  std::ofstream file(path);
+  file << "[source]\nkind = \"sim\"\n[source.sim]\nscenario = \"defects_300\"\npaced = "
+       << (paced ? "true" : "false") << "\nfps = 30\nframes = " << frames
+       << "\nprerender = " << prerender << "\n[scan]\nrays = 1000\n"
+       << "[tether]\nendpoint = \"ipc://" << (dir / "tether").string() << "\"\n"
+       << "control_endpoint = \"ipc://" << (dir / "control").string() << "\"\n"
+       << "backfill_endpoint = \"ipc://" << (dir / "backfill").string() << "\"\n"
+       << "[service]\nstart_scanning = false\n"
+       << "[recorder]\ndirectory = \"" << (dir / "rec").string() << "\"\n";
+  return path;
+}
+
+std::filesystem::path onlyRecording(const std::filesystem::path& directory) {
+  std::vector<std::filesystem::path> found;
+  for (const auto& entry : std::filesystem::directory_iterator(directory)) {
+    if (entry.path().extension() == ".mcap") found.push_back(entry.path());
+  }
+  REQUIRE(found.size() == 1);
+  return found.front();
+}
+
+// The station's final OUT equals `pipescan process` of the daemon's recording, file by file.
+void requireSameOutAsRecording(const pipescan::testing::TempDir& dir,
+                               const std::filesystem::path& stationOut) {
+  ChildProcess process(
+      builtProgram("src/app/pipescan"),
+      {"process", onlyRecording(dir / "rec").string(), "--out", (dir / "OUTM").string()}, {},
+      dir / "process.log");
+  const auto exit = process.wait(120s);
+  INFO(process.log());
+  REQUIRE(exit == 0);
+  for (const char* name : {"profiles.csv", "defects.csv", "map.ply", "marks.csv"}) {
+    INFO(name);
+    const std::string expected = fileText(dir / "OUTM" / name);
+    CHECK(!expected.empty());
+    CHECK(fileText(stationOut / name) == expected);
+  }
+}
+
+// The number after `key` in `text` (e.g. "p99 " -> 12.5), or -1.
+double numberAfter(const std::string& text, const std::string& key) {
+  const auto at = text.find(key);
+  if (at == std::string::npos) return -1.0;
+  return std::stod(text.substr(at + key.size()));
 }
 
 bool hasScratchFiles(const std::filesystem::path& out) {
@@ -91,4 +149,140 @@ TEST_CASE("Ctrl-C or SIGTERM at the station mid-run finishes OUT, map included, 
   const auto daemonExit = daemon.wait(10s);
   INFO(daemon.log());
   CHECK(daemonExit == 0);
+}
+
+TEST_CASE(
+    "After a 5 s tether outage the station backfills every ring and OUT equals the recording") {
+  pipescan::testing::TempDir dir("station-outage");
+  const auto config = finiteDaemonConfig(dir, 240, 6, true);
+  ChildProcess station(builtProgram("src/app/pipescan"),
+                       {"station", "--connect", "ipc://" + (dir / "tether").string(), "--backfill",
+                        "ipc://" + (dir / "backfill").string(), "--out", (dir / "OUT").string(),
+                        "--snapshot-s", "1"},
+                       {}, dir / "station.log");
+  // The daemon measures at once (the rings before the station's subscription is live are
+  // backfilled too), and nothing reaches the tether from 1 s to 6 s after it starts; its 240
+  // frame sets at 30 fps last 8 s.
+  ChildProcess daemon(builtProgram("src/daemon/pipescand"),
+                      {"--config", config.string(), "--set", "service.start_scanning=true"},
+                      {{"PIPESCAN_FAULT_TETHER_OUTAGE", "1@5"}}, dir / "daemon.log");
+  const auto daemonExit = daemon.wait(180s);
+  const auto stationExit = station.wait(60s);
+  INFO(daemon.log());
+  INFO(station.log());
+  REQUIRE(daemonExit == 0);
+  REQUIRE(stationExit == 0);
+  const std::string log = station.log();
+  CHECK(log.find("the daemon's source ended; 240 rings (") != std::string::npos);
+  CHECK(log.find("0 lost on the tether") != std::string::npos);
+  CHECK(numberAfter(log, "dropped by the daemon, ") >= 10);  // backfilled rings
+  CHECK(log.find("rings are missing") == std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir / "OUT" / ".pipescan-journal.mcap"));
+  requireSameOutAsRecording(dir, dir / "OUT");
+}
+
+TEST_CASE("A station too slow for the stream falls behind, says so, and still completes OUT") {
+  pipescan::testing::TempDir dir("station-slow");
+  const auto config = finiteDaemonConfig(dir, 60, 6, false);
+  // The station takes 150 ms a message; the tether holds 4 for it, the daemon queues 4 more:
+  // the daemon refuses the rest, and backfill brings them.
+  ChildProcess station(
+      builtProgram("src/app/pipescan"),
+      {"station", "--connect", "ipc://" + (dir / "tether").string(), "--start",
+       "ipc://" + (dir / "control").string(), "--backfill", "ipc://" + (dir / "backfill").string(),
+       "--out", (dir / "OUT").string(), "--receive-queue", "4"},
+      {{"PIPESCAN_FAULT_STATION_SLOW_MS", "150"}}, dir / "station.log");
+  ChildProcess daemon(builtProgram("src/daemon/pipescand"),
+                      {"--config", config.string(), "--set", "tether.send_hwm=4"}, {},
+                      dir / "daemon.log");
+  const auto daemonExit = daemon.wait(180s);
+  const auto stationExit = station.wait(90s);
+  INFO(daemon.log());
+  INFO(station.log());
+  REQUIRE(daemonExit == 0);
+  REQUIRE(stationExit == 0);
+  const std::string log = station.log();
+  CHECK(log.find("the daemon's source ended; 60 rings (") != std::string::npos);
+  CHECK(log.find("behind by") != std::string::npos);
+  CHECK(numberAfter(log, "dropped by the daemon, ") >= 10);  // backfilled rings
+  CHECK(log.find("rings are missing") == std::string::npos);
+  requireSameOutAsRecording(dir, dir / "OUT");
+}
+
+TEST_CASE(
+    "The live view is fresh while the station keeps up and says how far behind it is when not") {
+  pipescan::testing::TempDir dir("station-age");
+  const auto config = endlessDaemonConfig(dir, 6);
+  ChildProcess daemon(builtProgram("src/daemon/pipescand"), {"--config", config.string()}, {},
+                      dir / "daemon.log");
+  SECTION("keeping up: rings are on the station within 100 ms") {
+    ChildProcess station(builtProgram("src/app/pipescan"),
+                         {"station", "--connect", "ipc://" + (dir / "tether").string(), "--out",
+                          (dir / "OUT").string(), "--duration-s", "6"},
+                         {}, dir / "station.log");
+    REQUIRE(station.wait(60s) == 0);
+    const std::string log = station.log();
+    INFO(log);
+    const double p99 = numberAfter(log, "p99 ");
+    CHECK(p99 >= 0.0);
+    CHECK(p99 < 100.0);
+    CHECK(log.find("behind by") == std::string::npos);
+  }
+  SECTION("one message a second: the station says it is behind, by about as much as it is") {
+    ChildProcess station(builtProgram("src/app/pipescan"),
+                         {"station", "--connect", "ipc://" + (dir / "tether").string(), "--out",
+                          (dir / "OUT").string(), "--duration-s", "8"},
+                         {{"PIPESCAN_FAULT_STATION_SLOW_MS", "1000"}}, dir / "station.log");
+    REQUIRE(station.wait(60s) == 0);
+    const std::string log = station.log();
+    INFO(log);
+    CHECK(log.find("behind by") != std::string::npos);
+    CHECK(numberAfter(log, "ms, max ") > 1000.0);  // ms: the backlog shows in the ages
+  }
+  daemon.signal(SIGTERM);
+  CHECK(daemon.wait(10s) == 0);
+}
+
+TEST_CASE("After kill -9 of the station, --resume completes OUT from what it had received") {
+  pipescan::testing::TempDir dir("station-resume");
+  const auto config = endlessDaemonConfig(dir);
+  ChildProcess daemon(builtProgram("src/daemon/pipescand"), {"--config", config.string()}, {},
+                      dir / "daemon.log");
+  {
+    ChildProcess station(builtProgram("src/app/pipescan"),
+                         {"station", "--connect", "ipc://" + (dir / "tether").string(), "--out",
+                          (dir / "OUT").string(), "--snapshot-s", "0.5"},
+                         {}, dir / "station.log");
+    REQUIRE(waitForProfileRows(dir / "OUT", 15, 120s));
+    station.signal(SIGKILL);
+    REQUIRE(station.wait(5s) == 128 + SIGKILL);
+  }
+  daemon.signal(SIGTERM);
+  CHECK(daemon.wait(10s) == 0);
+  REQUIRE(std::filesystem::exists(dir / "OUT" / ".pipescan-journal.mcap"));
+  CHECK_FALSE(std::filesystem::exists(dir / "OUT" / "map.ply"));
+
+  // A new run into the same OUT is refused with what to do.
+  ChildProcess occupied(builtProgram("src/app/pipescan"),
+                        {"station", "--connect", "ipc://" + (dir / "tether").string(), "--out",
+                         (dir / "OUT").string()},
+                        {}, dir / "occupied.log");
+  CHECK(occupied.wait(30s) != 0);
+  CHECK(occupied.log().find("pipescan station --resume") != std::string::npos);
+
+  ChildProcess resume(builtProgram("src/app/pipescan"),
+                      {"station", "--resume", (dir / "OUT").string()}, {}, dir / "resume.log");
+  const auto exit = resume.wait(120s);
+  INFO(resume.log());
+  REQUIRE(exit == 0);
+  CHECK(resume.log().find("resumed from the journal") != std::string::npos);
+  CHECK(std::filesystem::file_size(dir / "OUT" / "map.ply") > 1000);
+  CHECK(fileText(dir / "OUT" / "summary.json").find("\"complete\": true") != std::string::npos);
+  CHECK_FALSE(hasScratchFiles(dir / "OUT"));
+  // Every ring of the snapshot is in the completed OUT (and those received after it).
+  std::ifstream profiles(dir / "OUT" / "profiles.csv");
+  int rows = -1;
+  std::string line;
+  while (std::getline(profiles, line)) ++rows;
+  CHECK(rows >= 15);
 }

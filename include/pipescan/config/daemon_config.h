@@ -143,6 +143,9 @@ struct ThreadsConfig {
 struct TetherConfig {
   std::string endpoint = "tcp://*:5560";         ///< endpoint: the PUB socket (ring, status, mark).
   std::string controlEndpoint = "tcp://*:5561";  ///< control_endpoint: REP socket; "" = none.
+  /// backfill_endpoint: ROUTER socket serving recorded rings to stations that missed them
+  /// (docs/wire.md "Backfill"); "" = none. Needs the recorder.
+  std::string backfillEndpoint = "tcp://*:5562";
   int sendHighWaterMark = 200;  ///< send_hwm: messages queued per subscriber, 1..100000.
   double statusHz = 1.0;        ///< status_hz: status messages per second, 0.1..50.
 

@@ -41,6 +41,11 @@ struct TetherSinkOptions {
   double statusHz = 1.0;
   std::uint64_t sessionId = 0;  ///< Random per daemon start (wire: session_id).
   std::int64_t startNs = 0;     ///< CLOCK_MONOTONIC at daemon start (uptime).
+  /// Fault injection (tests): nothing goes on the tether while CLOCK_MONOTONIC is in
+  /// [tetherOutageStartNs, tetherOutageEndNs), as in a tether outage; the recorder still gets
+  /// everything. Both 0: no outage.
+  std::int64_t tetherOutageStartNs = 0;
+  std::int64_t tetherOutageEndNs = 0;
 };
 
 /// The daemon's RingSink (on the publish thread): encodes every ring (wire format), publishes it
@@ -63,7 +68,8 @@ class TetherSink final : public RingSink {
 
   /// Any thread: queues a position mark at the current distance; returns that distance.
   double queueMark(const std::string& label);
-  /// Any thread: the last status built (also what the control channel's STATUS returns).
+  /// Any thread: the last status built, with the state, marks and distance as they are now (what
+  /// the control channel returns: a reply to STOP says "paused").
   wire::DaemonStatus latestStatus() const;
   /// Any thread: what the daemon is doing ("scanning", "paused", ...); goes into status.
   void setState(const std::string& state);
@@ -79,6 +85,7 @@ class TetherSink final : public RingSink {
  private:
   void buildAndSendStatus();
   void sendMarks();
+  bool tetherUp(std::int64_t nowNs) const;
 
   tether::Publisher* publisher_;
   record::Recorder* recorder_;
