@@ -1,4 +1,6 @@
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <optional>
 #include <vector>
@@ -7,10 +9,14 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
+#include "pipescan/common/frame_set.h"
 #include "pipescan/geometry/rig.h"
 #include "pipescan/geometry/rigid_transform.h"
 #include "pipescan/profile/ring_colourizer.h"
 #include "pipescan/profile/ring_scan.h"
+#include "pipescan/profile/scan_core.h"
+#include "pipescan/sim/scenario.h"
+#include "pipescan/sim/simulator.h"
 
 using pipescan::geometry::CameraModel;
 using pipescan::geometry::Rig;
@@ -235,4 +241,48 @@ TEST_CASE("points behind the camera, beyond the lens model or without an image g
   CHECK_FALSE(ring.points[0].hasColour);
   const cv::Mat wrongSize(100, 100, CV_8UC3, cv::Scalar::all(0));
   CHECK(pipescan::profile::colourRing(ring, wrongSize, rig) == 0);
+}
+
+TEST_CASE("the scan core colours its ring from the frame's colour image, as the colouriser does",
+          "[profile][colour]") {
+  // Colouring is the scan core's last step, so that the daemon, pipescan process and the tests
+  // all get it from the one call: the colours must be exactly the colouriser's on the same ring.
+  pipescan::sim::Simulator simulator(pipescan::sim::makeScenario("defects_300"));
+  pipescan::profile::ScanCoreOptions options;
+  options.rayCount = 1000;
+  pipescan::profile::ScanCore core(simulator.rig(), options);
+  const RingColourizer colourizer(simulator.rig());
+  pipescan::FrameSet frame;
+  RingScan ring;
+  for (std::int64_t index = 0; index < 3; ++index) {
+    simulator.render(index, frame);
+    REQUIRE_FALSE(frame.rgb.empty());
+    core.process(frame, ring);
+    REQUIRE(ring.valid);
+    RingScan recoloured = ring;
+    const std::size_t coloured = colourizer.colour(recoloured, frame.rgb);
+    // defects_300's colour camera sees the whole ring: every measured point gets a colour.
+    const auto measured = std::count_if(ring.points.begin(), ring.points.end(),
+                                        [](const auto& point) { return point.valid; });
+    CHECK(coloured == static_cast<std::size_t>(measured));
+    CHECK(static_cast<std::size_t>(core.lastStats().colouredPoints) == coloured);
+    for (std::size_t i = 0; i < ring.points.size(); ++i) {
+      const auto& point = ring.points[i];
+      const auto& expected = recoloured.points[i];
+      INFO("frame " << index << ", ray " << i);
+      REQUIRE(point.hasColour == expected.hasColour);
+      REQUIRE(point.red == expected.red);
+      REQUIRE(point.green == expected.green);
+      REQUIRE(point.blue == expected.blue);
+    }
+  }
+  // A frame set without a colour image still gives a ring, and the colours the reused ring had
+  // from the previous frame are cleared.
+  simulator.render(3, frame);
+  frame.rgb.release();
+  core.process(frame, ring);
+  CHECK(ring.valid);
+  CHECK(core.lastStats().colouredPoints == 0);
+  CHECK(std::none_of(ring.points.begin(), ring.points.end(),
+                     [](const auto& point) { return point.hasColour; }));
 }
