@@ -45,6 +45,15 @@ std::uint64_t MissingRings::remove(Session& session, std::uint64_t first, std::u
   return removed;
 }
 
+bool MissingRings::plausible(std::uint64_t sessionId, std::uint64_t sequence) const {
+  for (const auto& known : sessions_) {
+    if (known.id == sessionId) {
+      return !known.highest || sequence <= *known.highest || sequence - *known.highest <= maxGap_;
+    }
+  }
+  return true;
+}
+
 void MissingRings::received(std::uint64_t sessionId, std::uint64_t sequence) {
   Session& known = session(sessionId);
   if (!known.highest) {

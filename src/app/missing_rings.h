@@ -27,6 +27,10 @@ class MissingRings {
   /// 100 000 rings: ~55 min at 30 fps.
   static constexpr std::uint64_t kDefaultMaxGap = 100'000;
 
+  /// False when `sequence` jumps more than `maxGap` past the highest ring known of its session:
+  /// such a ring is damaged or foreign, and is refused rather than taken (no daemon skips that
+  /// many). The first ring of a session is always plausible.
+  bool plausible(std::uint64_t sessionId, std::uint64_t sequence) const;
   /// A ring arrived (live or by backfill).
   void received(std::uint64_t sessionId, std::uint64_t sequence);
   /// A status says the session has published `ringsPublished` rings (sequences 0 .. n-1).

@@ -106,6 +106,11 @@ struct StationReceiver::Parts {
       if (message.topic == wire::kRingTopic) {
         wire::RingMeta meta;
         decoder.decode(payload, ring, meta);
+        if (!missing.plausible(meta.sessionId, meta.sequence)) {
+          throw wire::WireError("ring scan: sequence " + std::to_string(meta.sequence) +
+                                " jumps too far past the session's last ring to be one of its "
+                                "rings (damaged or from another sender)");
+        }
         startSession(meta.sessionId);
         missing.received(meta.sessionId, meta.sequence);
         observeAge(meta.publishTimeNs, arrived, true);

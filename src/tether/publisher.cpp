@@ -39,11 +39,12 @@ int Publisher::pollSubscriptions() {
   zmq::message_t message;
   while (socket_.recv(message, zmq::recv_flags::dontwait)) {
     if (message.size() == 0) continue;
-    // XPUB reports each subscription as 0x01 + topic and each unsubscription as 0x00 + topic;
-    // a station subscribes to every topic, so count its "ring" subscription.
+    // XPUB reports each subscription as 0x01 + prefix and each unsubscription as 0x00 + prefix;
+    // a subscriber is one whose prefix delivers rings: "ring" or a prefix of it, "" (every
+    // topic) as pipescan station subscribes.
     const auto* bytes = static_cast<const char*>(message.data());
-    const std::string_view topic(bytes + 1, message.size() - 1);
-    if (topic != "ring") continue;
+    const std::string_view prefix(bytes + 1, message.size() - 1);
+    if (!std::string_view("ring").starts_with(prefix)) continue;
     subscribers_ += bytes[0] == 1 ? 1 : -1;
     if (subscribers_ < 0) subscribers_ = 0;
   }

@@ -6,13 +6,21 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <thread>
 
 #include "child_process.h"
 #include "pipescan/record/mcap_reader.h"
+#include "pipescan/tether/publisher.h"
+#include "pipescan/wire/daemon_status.h"
+#include "pipescan/wire/protocol.h"
+#include "pipescan/wire/ring_codec.h"
+#include "report/json_reader.h"
 #include "support/temp_dir.h"
+#include "wire/pipescan.pb.h"
+#include "wire/wire_test_data.h"
 
 namespace {
 
@@ -285,4 +293,79 @@ TEST_CASE("After kill -9 of the station, --resume completes OUT from what it had
   std::string line;
   while (std::getline(profiles, line)) ++rows;
   CHECK(rows >= 15);
+}
+
+TEST_CASE("A station sent values no daemon sends skips them, counted, and OUT stays honest") {
+  pipescan::testing::TempDir dir("station-honest");
+  const std::string endpoint = "ipc://" + (dir / "tether").string();
+  // The test plays the daemon.
+  pipescan::tether::Publisher publisher(endpoint, 1000);
+  ChildProcess station(builtProgram("src/app/pipescan"),
+                       {"station", "--connect", endpoint, "--out", (dir / "OUT").string()}, {},
+                       dir / "station.log");
+  const auto deadline = std::chrono::steady_clock::now() + 30s;
+  while (publisher.pollSubscriptions() == 0) {
+    REQUIRE(std::chrono::steady_clock::now() < deadline);
+    std::this_thread::sleep_for(10ms);
+  }
+  std::this_thread::sleep_for(200ms);  // the subscription reaches the socket's filter
+  constexpr std::uint64_t kSession = 42;
+  pipescan::wire::DaemonStatus status;
+  status.sessionId = kSession;
+  status.state = "scanning";
+  status.health = "ok";
+  status.timeNs = 1'000'000;
+  REQUIRE(publisher.publish(pipescan::wire::kStatusTopic, pipescan::wire::encodeStatus(status)));
+  pipescan::wire::RingEncoder encoder;
+  std::string lastGood;
+  for (std::uint64_t sequence = 0; sequence < 8; ++sequence) {
+    pipescan::wire::RingMeta meta;
+    meta.sessionId = kSession;
+    meta.sequence = sequence;
+    meta.publishTimeNs = static_cast<std::int64_t>(2'000'000 + sequence * 33'000'000);
+    auto ring =
+        pipescan::wire::test::syntheticRing({.rayCount = 1000,
+                                             .invalidShare = 0.1,
+                                             .colour = true,
+                                             .seed = static_cast<std::uint32_t>(sequence + 1)});
+    ring.distanceMm = 3.0 * static_cast<double>(sequence);
+    lastGood = encoder.encode(ring, meta);
+    REQUIRE(publisher.publish(pipescan::wire::kRingTopic, lastGood));
+  }
+  // A ring whose diameter is not a number, one whose sequence no daemon reaches, a mark with a
+  // 100 000-character label.
+  pipescan::wire::RingScan nanDiameter;
+  REQUIRE(nanDiameter.ParseFromString(lastGood));
+  nanDiameter.set_sequence(8);
+  nanDiameter.set_valid(true);
+  nanDiameter.set_diameter_mm(std::numeric_limits<double>::quiet_NaN());
+  REQUIRE(publisher.publish(pipescan::wire::kRingTopic, nanDiameter.SerializeAsString()));
+  pipescan::wire::RingScan farSequence;
+  REQUIRE(farSequence.ParseFromString(lastGood));
+  farSequence.set_sequence(7'658'109'145'786ull);
+  REQUIRE(publisher.publish(pipescan::wire::kRingTopic, farSequence.SerializeAsString()));
+  pipescan::wire::Mark mark;
+  mark.mutable_version()->set_major(pipescan::wire::kVersionMajor);
+  mark.set_session_id(kSession);
+  mark.set_label(std::string(100'000, 'x'));
+  REQUIRE(publisher.publish(pipescan::wire::kMarkTopic, mark.SerializeAsString()));
+  status.state = "ended";
+  status.ringsPublished = 8;
+  status.lastRingSequence = 7;
+  status.timeNs = 400'000'000;
+  REQUIRE(publisher.publish(pipescan::wire::kStatusTopic, pipescan::wire::encodeStatus(status)));
+
+  const auto exit = station.wait(60s);
+  const std::string log = station.log();
+  INFO(log);
+  REQUIRE(exit == 0);
+  CHECK(log.find("the daemon's source ended; 8 rings (") != std::string::npos);
+  CHECK(log.find("0 lost on the tether") != std::string::npos);
+  CHECK(log.find("3 messages could not be decoded and were skipped") != std::string::npos);
+  CHECK(log.find("nan") == std::string::npos);
+  const std::string summary = fileText(dir / "OUT" / "summary.json");
+  const auto parsed = pipescan::testing::JsonReader::parse(summary);  // throws if not JSON
+  CHECK(parsed.isObject());
+  CHECK(summary.find("nan") == std::string::npos);
+  CHECK(fileText(dir / "OUT" / "marks.csv").find("xxxx") == std::string::npos);
 }

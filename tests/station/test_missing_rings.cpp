@@ -72,7 +72,10 @@ TEST_CASE("Missing rings the daemon cannot give are lost for good, and sessions 
 TEST_CASE("A gap too large to be rings worth fetching is lost at once, not asked for") {
   MissingRings missing(1000);
   missing.received(4, 0);
-  missing.received(4, 1ull << 40);  // a sequence no daemon reaches: damaged or foreign
+  CHECK(missing.plausible(4, 1000));
+  CHECK_FALSE(missing.plausible(4, 1ull << 40));  // the receiver refuses such a ring ...
+  CHECK(missing.plausible(5, 1ull << 40));        // ... but a new session may start anywhere
+  missing.received(4, 1ull << 40);                // taken all the same: the gap is not asked for
   CHECK(missing.pending() == 0);
   CHECK(missing.lost() == (1ull << 40) - 1);
   CHECK_FALSE(missing.first(32));
