@@ -313,6 +313,7 @@ int runStationCommand(const std::vector<std::string>& arguments) {
   Clock::time_point endedAt{};
   bool startSent = !startEndpoint;
   LiveState shown;  // what the log lines last said
+  Clock::time_point nextBehindLine{};
   std::uint64_t undecodable = 0;
   ProgressLine progress("station", 0);
   std::fprintf(stderr, "station: connecting to %s%s, writing %s\n", endpoint->c_str(),
@@ -352,9 +353,10 @@ int runStationCommand(const std::vector<std::string>& arguments) {
         std::fprintf(stderr, "\nstation: the daemon restarted (new session)\n");
       }
       const bool behind = live.ageS > kBehindS;
-      if (behind && shown.ageS <= kBehindS) {
+      if (behind && (shown.ageS <= kBehindS || now >= nextBehindLine)) {
         std::fprintf(stderr, "\nstation: behind by %.1f s (the station cannot keep up)\n",
                      live.ageS);
+        nextBehindLine = now + std::chrono::seconds(10);  // said again while it lasts
       } else if (!behind && shown.ageS > kBehindS) {
         std::fprintf(stderr, "\nstation: caught up (data %.0f ms old)\n", live.ageS * 1e3);
       }
