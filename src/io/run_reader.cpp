@@ -97,9 +97,13 @@ RunReader::RunReader(const std::filesystem::path& directory, BadFramePolicy poli
   }
   stripCarriageReturn(line_);
   if (line_.starts_with(kByteOrderMark)) line_.erase(0, kByteOrderMark.size());
-  if (line_ != kFramesCsvHeader) {
+  const std::string withColourTimes =
+      std::string(kFramesCsvHeader) + "," + std::string(kColourTimestampColumn);
+  colourTimestamps_ = line_ == withColourTimes;
+  if (line_ != kFramesCsvHeader && !colourTimestamps_) {
     throw InputError(indexName_ + ": header is " + quote(line_) + ", expected '" +
-                     std::string(kFramesCsvHeader) + "'");
+                     std::string(kFramesCsvHeader) + "' (or '" + withColourTimes +
+                     "' with colour timestamps)");
   }
   frameCount_ = countDataRows(indexPath);
 }
@@ -112,10 +116,13 @@ std::optional<FrameSet> RunReader::next() {
     stripCarriageReturn(line_);
     if (isBlank(line_)) continue;
     std::string problem;
-    std::optional<FrameSet> frame = readRow(problem);
+    std::optional<std::int64_t> rgbTimestampNs;
+    std::optional<FrameSet> frame = readRow(problem, rgbTimestampNs);
     if (frame) {
       lastIndex_ = frame->index;
       lastTimestampNs_ = frame->timestampNs;
+      rgbTimestampNs_ = rgbTimestampNs;
+      if (rgbTimestampNs) lastRgbTimestampNs_ = rgbTimestampNs;
       return frame;
     }
     std::string message = indexName_ + " row " + std::to_string(row_) + ": " + problem;
@@ -132,21 +139,24 @@ std::optional<FrameSet> RunReader::next() {
   return std::nullopt;
 }
 
-std::optional<FrameSet> RunReader::readRow(std::string& problem) const {
-  std::array<std::string_view, kFramesCsvFields> fields;
+std::optional<FrameSet> RunReader::readRow(std::string& problem,
+                                           std::optional<std::int64_t>& rgbTimestampNs) const {
+  std::array<std::string_view, kFramesCsvFields + 1> fields;
+  const std::size_t expected = kFramesCsvFields + (colourTimestamps_ ? 1 : 0);
   const std::string_view line = line_;
   const std::size_t fieldCount =
       static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;
-  if (fieldCount != fields.size()) {
-    problem = "expected " + std::to_string(kFramesCsvFields) + " comma-separated fields (" +
-              std::string(kFramesCsvHeader) + "), got " + std::to_string(fieldCount) + ": " +
-              quote(line);
+  if (fieldCount != expected) {
+    problem = "expected " + std::to_string(expected) + " comma-separated fields (" +
+              std::string(kFramesCsvHeader) +
+              (colourTimestamps_ ? "," + std::string(kColourTimestampColumn) : std::string()) +
+              "), got " + std::to_string(fieldCount) + ": " + quote(line);
     return std::nullopt;
   }
   std::size_t start = 0;
-  for (std::string_view& field : fields) {
+  for (std::size_t i = 0; i < expected; ++i) {
     const std::size_t comma = std::min(line.find(',', start), line.size());
-    field = line.substr(start, comma - start);
+    fields[i] = line.substr(start, comma - start);
     start = comma + 1;
   }
 
@@ -180,6 +190,30 @@ std::optional<FrameSet> RunReader::readRow(std::string& problem) const {
   if (!fields[5].empty() && !loadImage(fields[5], "rgb", CV_8UC3, rig_.rgb, frame.rgb, problem)) {
     return std::nullopt;
   }
+  rgbTimestampNs.reset();
+  if (!colourTimestamps_) {
+    if (!frame.rgb.empty()) rgbTimestampNs = frame.timestampNs;
+    return frame;
+  }
+  const std::string_view rgbTime = fields[6];
+  if (frame.rgb.empty()) {
+    if (!rgbTime.empty()) {
+      problem = "rgb_t_ns " + quote(rgbTime) + " is given but rgb is empty";
+      return std::nullopt;
+    }
+    return frame;
+  }
+  std::int64_t value = 0;
+  if (!parseInteger(rgbTime, value)) {
+    problem = "rgb_t_ns " + quote(rgbTime) + " is not a 64-bit integer (the colour image's time)";
+    return std::nullopt;
+  }
+  if (lastRgbTimestampNs_ && value <= *lastRgbTimestampNs_) {
+    problem = "rgb_t_ns " + std::to_string(value) + " is not after the previous colour image's " +
+              std::to_string(*lastRgbTimestampNs_);
+    return std::nullopt;
+  }
+  rgbTimestampNs = value;
   return frame;
 }
 

@@ -10,6 +10,7 @@
 #include "io/image_description.h"
 #include "pipescan/common/input_error.h"
 #include "pipescan/io/rig_file.h"
+#include "pipescan/io/run_reader.h"
 
 namespace pipescan::io {
 
@@ -70,8 +71,8 @@ void writeImage(const std::filesystem::path& path, const cv::Mat& image) {
 }  // namespace
 
 RunWriter::RunWriter(const std::filesystem::path& directory, const geometry::Rig& rig,
-                     bool overwrite)
-    : directory_(directory), rig_(rig) {
+                     bool overwrite, bool colourTimestamps)
+    : directory_(directory), rig_(rig), colourTimestamps_(colourTimestamps) {
   // Checked before anything on disk changes, so a bad rig never costs an old recording.
   validateRig(rig_, (directory_ / "rig.yaml").string() + " (not written)");
   std::error_code error;
@@ -105,7 +106,9 @@ RunWriter::RunWriter(const std::filesystem::path& directory, const geometry::Rig
   const std::filesystem::path indexPath = directory_ / "frames.csv";
   index_.open(indexPath, std::ios::binary | std::ios::trunc);
   if (index_) {
-    index_ << kFramesCsvHeader << '\n';
+    index_ << kFramesCsvHeader;
+    if (colourTimestamps_) index_ << ',' << kColourTimestampColumn;
+    index_ << '\n';
     index_.flush();
   }
   if (!index_) {
@@ -114,7 +117,7 @@ RunWriter::RunWriter(const std::filesystem::path& directory, const geometry::Rig
   }
 }
 
-void RunWriter::write(const FrameSet& frame) {
+void RunWriter::write(const FrameSet& frame, std::optional<std::int64_t> rgbTimestampNs) {
   const auto refuse = [&](const std::string& problem) {
     throw InputError(directory_.string() + ": frame " + std::to_string(frame.index) +
                      " not written: " + problem);
@@ -138,6 +141,16 @@ void RunWriter::write(const FrameSet& frame) {
     refuse("its t_ns " + std::to_string(frame.timestampNs) + " is not after the previous frame's " +
            std::to_string(*lastTimestampNs_));
   }
+  if (rgbTimestampNs && !colourTimestamps_) {
+    refuse("a colour timestamp needs the rgb_t_ns column (a RunWriter with colour timestamps)");
+  }
+  if (rgbTimestampNs && frame.rgb.empty()) refuse("a colour timestamp without a colour image");
+  const std::int64_t rgbTime = rgbTimestampNs.value_or(frame.timestampNs);
+  if (colourTimestamps_ && !frame.rgb.empty() && lastRgbTimestampNs_ &&
+      rgbTime <= *lastRgbTimestampNs_) {
+    refuse("its rgb_t_ns " + std::to_string(rgbTime) +
+           " is not after the previous colour image's " + std::to_string(*lastRgbTimestampNs_));
+  }
 
   const std::string name = frameImageName(frame.index);
   writeImage(directory_ / "left" / name, frame.left);
@@ -146,6 +159,10 @@ void RunWriter::write(const FrameSet& frame) {
   index_ << frame.index << ',' << frame.timestampNs << ',' << frame.encoderCounts << ",left/"
          << name << ",right/" << name << ',';
   if (!frame.rgb.empty()) index_ << "rgb/" << name;
+  if (colourTimestamps_) {
+    index_ << ',';
+    if (!frame.rgb.empty()) index_ << rgbTime;
+  }
   index_ << '\n';
   index_.flush();
   if (!index_) {
@@ -154,6 +171,7 @@ void RunWriter::write(const FrameSet& frame) {
   }
   lastIndex_ = frame.index;
   lastTimestampNs_ = frame.timestampNs;
+  if (colourTimestamps_ && !frame.rgb.empty()) lastRgbTimestampNs_ = rgbTime;
   ++framesWritten_;
 }
 

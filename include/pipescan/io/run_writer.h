@@ -23,14 +23,19 @@ class RunWriter {
   /// the directory cannot be created or written. An existing non-empty directory is refused
   /// unless `overwrite` is set; then its rig.yaml, frames.csv and the frame images (left/, right/,
   /// rgb/ files named <digits>.png) are deleted first, and nothing else in it is touched.
+  /// With `colourTimestamps`, frames.csv gets the rgb_t_ns column after rgb (RunReader's
+  /// kColourTimestampColumn): for recordings whose colour camera runs on its own clock. Without,
+  /// exactly FORMAT.md's six columns.
   RunWriter(const std::filesystem::path& directory, const geometry::Rig& rig,
-            bool overwrite = false);
+            bool overwrite = false, bool colourTimestamps = false);
 
   /// Appends one frame set; images must match the rig's sizes (8-bit grey IR, 8-bit BGR colour
   /// or empty), the index must be >= 0 and both index and timestamp must increase from frame to
-  /// frame (what RunReader checks). Throws InputError naming the frame for a frame that breaks
+  /// frame (what RunReader checks). `rgbTimestampNs`, only with colourTimestamps and a colour
+  /// image, is that image's exposure time (default: the set's t_ns); it must increase from one
+  /// colour image to the next. Throws InputError naming the frame for a frame that breaks
   /// this (nothing is written then), std::runtime_error naming the file on a write error.
-  void write(const FrameSet& frame);
+  void write(const FrameSet& frame, std::optional<std::int64_t> rgbTimestampNs = std::nullopt);
 
   std::int64_t framesWritten() const { return framesWritten_; }
   const std::filesystem::path& directory() const { return directory_; }
@@ -42,6 +47,8 @@ class RunWriter {
   std::int64_t framesWritten_ = 0;
   std::optional<std::int64_t> lastIndex_;
   std::optional<std::int64_t> lastTimestampNs_;
+  bool colourTimestamps_;
+  std::optional<std::int64_t> lastRgbTimestampNs_;
 };
 
 }  // namespace pipescan::io
