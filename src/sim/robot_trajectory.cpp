@@ -1,5 +1,6 @@
 #include "pipescan/sim/robot_trajectory.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -40,9 +41,11 @@ Attitude RobotTrajectory::attitude(double pathMm) const {
 }
 
 Eigen::Vector3d RobotTrajectory::forward(double pathMm) const {
-  // R e_z with R = Ry(yaw) Rx(pitch) Rz(roll): roll does not move the body axis.
+  // R e_z with R = Ry(yaw) Rx(pitch) Rz(roll): roll does not move the body axis. Side-slip
+  // turns the path further about the pipe's vertical (it slides across the invert).
   const Attitude a = attitude(pathMm);
-  const double yaw = a.yawDeg * kRadPerDeg;
+  double yaw = a.yawDeg * kRadPerDeg;
+  if (motion_.sideSlipDeg != 0.0) yaw += sideSlipDeg(pathMm) * kRadPerDeg;
   const double pitch = a.pitchDeg * kRadPerDeg;
   return {std::sin(yaw) * std::cos(pitch), -std::sin(pitch), std::cos(yaw) * std::cos(pitch)};
 }
@@ -52,7 +55,7 @@ Eigen::Vector3d RobotTrajectory::integrate(double fromMm, const Eigen::Vector3d&
   // Composite Simpson on d(position)/ds = forward(s). Without drift forward is constant.
   const double length = toMm - fromMm;
   if (length == 0.0) return from;
-  if (motion_.yawDriftDeg == 0.0 && motion_.pitchDriftDeg == 0.0) {
+  if (motion_.yawDriftDeg == 0.0 && motion_.pitchDriftDeg == 0.0 && motion_.sideSlipDeg == 0.0) {
     return from + length * forward(fromMm);
   }
   int steps = static_cast<int>(std::ceil(std::abs(length) / kStepMm));
@@ -96,8 +99,30 @@ double RobotTrajectory::slipMm(double pathMm) const {
   return walk + fraction * next;
 }
 
+double RobotTrajectory::odometerMm(double pathMm) const {
+  // The over-read is a function of where the wheels are, so the odometer is too: backing up
+  // through a stretch unwinds what driving through it added.
+  double odometer = pathMm;
+  for (const SlipStretch& stretch : motion_.slipStretches) {
+    const double inside = std::clamp(pathMm, stretch.fromMm, stretch.toMm) - stretch.fromMm;
+    odometer += stretch.overRead * inside;
+  }
+  return odometer;
+}
+
+double RobotTrajectory::overReadAt(double pathMm) const {
+  for (const SlipStretch& stretch : motion_.slipStretches) {
+    if (pathMm >= stretch.fromMm && pathMm < stretch.toMm) return stretch.overRead;
+  }
+  return 0.0;
+}
+
+double RobotTrajectory::sideSlipDeg(double pathMm) const {
+  return drift(motion_.sideSlipDeg, motion_.sideSlipPeriodMm, pathMm);
+}
+
 std::int64_t RobotTrajectory::encoderCounts(double pathMm) const {
-  return static_cast<std::int64_t>(std::floor((pathMm + slipMm(pathMm)) / mmPerCount_));
+  return static_cast<std::int64_t>(std::floor((odometerMm(pathMm) + slipMm(pathMm)) / mmPerCount_));
 }
 
 }  // namespace pipescan::sim

@@ -1,15 +1,20 @@
 #include "pipescan/sim/run_truth.h"
 
+#include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <string>
 
 #include <opencv2/core.hpp>
 
+#include "crawler_clock.h"
 #include "pipescan/common/input_error.h"
 #include "pipescan/geometry/rigid_transform.h"
+#include "pipescan/sim/scenario.h"
 #include "run_truth_files.h"
 #include "scenario_yaml.h"
 
@@ -20,6 +25,13 @@ namespace {
 constexpr const char* kCsvHeader =
     "frame,t_ns,path_mm,encoder_counts,distance_mm,ring_axial_mm,yaw_deg,pitch_deg,roll_deg,"
     "x_mm,y_mm,z_mm,laser_on,mean_diameter_mm,mean_diameter_with_defects_mm";
+// truth_version 2 appends the crawler's motion and each camera's own exposure.
+constexpr const char* kCsvExtendedColumns =
+    ",speed_mm_s,side_slip_deg,over_read,right_t_ns,right_x_mm,right_y_mm,right_z_mm,"
+    "right_yaw_deg,right_pitch_deg,right_roll_deg,rgb_frame,rgb_t_ns,rgb_x_mm,rgb_y_mm,rgb_z_mm,"
+    "rgb_yaw_deg,rgb_pitch_deg,rgb_roll_deg";
+constexpr std::size_t kCsvColumns = 15;
+constexpr std::size_t kCsvExtendedCount = 18;
 
 double readNumber(const cv::FileNode& node, const std::string& file, const std::string& key) {
   if (!node.isInt() && !node.isReal()) {
@@ -28,12 +40,40 @@ double readNumber(const cv::FileNode& node, const std::string& file, const std::
   return static_cast<double>(node);
 }
 
+// truth_version 2: what the extended effects drew from the seed and did.
+void writeTruthEffects(cv::FileStorage& fs, const Simulator& simulator) {
+  const ScenarioParams& params = simulator.params();
+  // The slip stretches in true path length (path_mm), with the standard slip ratio
+  // 1 - true / encoder distance.
+  fs << "slip_stretches"
+     << "[";
+  for (const SlipStretch& stretch : params.motion.slipStretches) {
+    fs << "{:"
+       << "from_path_mm" << stretch.fromMm << "to_path_mm" << stretch.toMm << "over_read"
+       << stretch.overRead << "slip_ratio" << stretch.overRead / (1.0 + stretch.overRead) << "}";
+  }
+  fs << "]";
+  fs << "motion_events"
+     << "[";
+  for (const MotionEventTruth& event : simulator.motionEvents()) {
+    fs << "{:"
+       << "kind" << (event.reversal ? "reversal" : "stop") << "from_t_ns"
+       << static_cast<double>(event.fromNs) << "to_t_ns" << static_cast<double>(event.toNs)
+       << "at_path_mm" << event.atPathMm << "back_mm" << event.backMm << "}";
+  }
+  fs << "]";
+}
+
 }  // namespace
 
 namespace detail {
 
-void writeTruthYaml(const std::filesystem::path& path, const ScenarioParams& params,
-                    const PipeModel& pipe, const geometry::Plane& plane, double firstRingAxialMm) {
+void writeTruthYaml(const std::filesystem::path& path, const Simulator& simulator,
+                    double firstRingAxialMm) {
+  const ScenarioParams& params = simulator.params();
+  const PipeModel& pipe = simulator.pipe();
+  const geometry::Plane& plane = simulator.truePlaneInRig();
+  const bool extended = hasExtendedEffects(params);
   cv::FileStorage fs;
   try {
     fs.open(path.string(), cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
@@ -41,7 +81,7 @@ void writeTruthYaml(const std::filesystem::path& path, const ScenarioParams& par
     throw std::runtime_error(path.string() + ": cannot be written: " + error.msg);
   }
   if (!fs.isOpened()) throw std::runtime_error(path.string() + ": cannot be written");
-  fs << "truth_version" << 1;
+  fs << "truth_version" << (extended ? 2 : 1);
   fs << "scenario"
      << "{";
   writeScenario(fs, params, "rig.yaml");
@@ -73,16 +113,20 @@ void writeTruthYaml(const std::filesystem::path& path, const ScenarioParams& par
      << "[:";
   for (const std::int64_t frame : params.harsh.laserOffFrames) fs << static_cast<int>(frame);
   fs << "]";
+  if (extended) writeTruthEffects(fs, simulator);
 }
 
-TruthCsvWriter::TruthCsvWriter(const std::filesystem::path& path) : path_(path), out_(path) {
+TruthCsvWriter::TruthCsvWriter(const std::filesystem::path& path, bool extended)
+    : path_(path), out_(path), extended_(extended) {
   if (!out_) throw std::runtime_error(path.string() + ": cannot be written");
-  out_ << kCsvHeader << '\n';
+  out_ << kCsvHeader;
+  if (extended_) out_ << kCsvExtendedColumns;
+  out_ << '\n';
   out_.flush();
 }
 
 void TruthCsvWriter::write(const FrameTruth& t) {
-  char line[1024];
+  char line[2048];
   std::snprintf(line, sizeof line,
                 "%lld,%lld,%.17g,%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%d,%.17g,"
                 "%.17g\n",
@@ -91,6 +135,28 @@ void TruthCsvWriter::write(const FrameTruth& t) {
                 t.pitchDeg, t.rollDeg, t.pipeFromRig.translation.x(), t.pipeFromRig.translation.y(),
                 t.pipeFromRig.translation.z(), t.laserOn ? 1 : 0, t.meanDiameterMm,
                 t.meanDiameterWithDefectsMm);
+  if (extended_) {
+    // The line end of the version-1 columns gives way to the extended ones.
+    std::size_t length = std::strlen(line);
+    line[--length] = '\0';
+    const Attitude right = attitudeOf(t.pipeFromRigAtRight.rotation);
+    const Eigen::Vector3d& rightAt = t.pipeFromRigAtRight.translation;
+    length += static_cast<std::size_t>(std::snprintf(
+        line + length, sizeof line - length,
+        ",%.17g,%.17g,%.17g,%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,", t.speedMmPerS,
+        t.sideSlipDeg, t.overRead, static_cast<long long>(t.rightTimestampNs), rightAt.x(),
+        rightAt.y(), rightAt.z(), right.yawDeg, right.pitchDeg, right.rollDeg));
+    if (t.rgbFresh) {
+      const Attitude rgb = attitudeOf(t.pipeFromRigAtRgb.rotation);
+      const Eigen::Vector3d& rgbAt = t.pipeFromRigAtRgb.translation;
+      std::snprintf(line + length, sizeof line - length,
+                    "%lld,%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+                    static_cast<long long>(t.rgbFrame), static_cast<long long>(t.rgbTimestampNs),
+                    rgbAt.x(), rgbAt.y(), rgbAt.z(), rgb.yawDeg, rgb.pitchDeg, rgb.rollDeg);
+    } else {
+      std::snprintf(line + length, sizeof line - length, ",,,,,,,\n");
+    }
+  }
   out_ << line;
   out_.flush();
   if (!out_) throw std::runtime_error(path_.string() + ": write failed");
@@ -119,8 +185,9 @@ cv::FileStorage openTruthYaml(const std::filesystem::path& yamlPath) {
 // The scenario of truth.yaml with its true laser plane (rig.yaml may not carry it).
 ScenarioParams readTruthScenario(const cv::FileNode& root, const std::string& file,
                                  const std::filesystem::path& runDirectory) {
-  if (!root["truth_version"].isInt() || static_cast<int>(root["truth_version"]) != 1) {
-    throw InputError(file + ": key 'truth_version' must be 1");
+  const int version = root["truth_version"].isInt() ? static_cast<int>(root["truth_version"]) : 0;
+  if (version != 1 && version != 2) {
+    throw InputError(file + ": key 'truth_version' must be 1 or 2");
   }
   ScenarioParams params;
   try {
@@ -166,12 +233,22 @@ std::vector<Defect> readTruthDefects(const cv::FileNode& root, const std::string
   return defects;
 }
 
-// One truth.csv row (row counts from 1 after the header).
-FrameTruth parseTruthRow(const std::string& line, const std::string& csvFile, long row) {
+// One truth.csv row (row counts from 1 after the header); `extended`: the version-2 columns,
+// whose colour cells are empty in sets without a colour image.
+FrameTruth parseTruthRow(const std::string& line, const std::string& csvFile, long row,
+                         bool extended) {
   std::vector<double> values;
-  std::stringstream cells(line);
-  std::string cell;
-  while (std::getline(cells, cell, ',')) {
+  std::vector<bool> present;
+  std::size_t start = 0;
+  while (start <= line.size()) {
+    const std::size_t comma = std::min(line.find(',', start), line.size());
+    const std::string cell = line.substr(start, comma - start);
+    start = comma + 1;
+    present.push_back(!cell.empty());
+    if (cell.empty()) {
+      values.push_back(0.0);
+      continue;
+    }
     errno = 0;
     char* end = nullptr;
     const double value = std::strtod(cell.c_str(), &end);
@@ -181,9 +258,18 @@ FrameTruth parseTruthRow(const std::string& line, const std::string& csvFile, lo
     }
     values.push_back(value);
   }
-  if (values.size() != 15) {
-    throw InputError(csvFile + " row " + std::to_string(row) + ": expected 15 columns, got " +
-                     std::to_string(values.size()));
+  const std::size_t columns = kCsvColumns + (extended ? kCsvExtendedCount : 0);
+  if (values.size() != columns) {
+    throw InputError(csvFile + " row " + std::to_string(row) + ": expected " +
+                     std::to_string(columns) + " columns, got " + std::to_string(values.size()));
+  }
+  // Every cell is required but the colour exposure's (the last 8, empty together).
+  const std::size_t required = extended ? columns - 8 : columns;
+  for (std::size_t i = 0; i < required; ++i) {
+    if (!present[i]) {
+      throw InputError(csvFile + " row " + std::to_string(row) + ": column " +
+                       std::to_string(i + 1) + " is empty");
+    }
   }
   FrameTruth t;
   t.index = static_cast<std::int64_t>(values[0]);
@@ -200,23 +286,66 @@ FrameTruth parseTruthRow(const std::string& line, const std::string& csvFile, lo
   t.laserOn = values[12] != 0.0;
   t.meanDiameterMm = values[13];
   t.meanDiameterWithDefectsMm = values[14];
+  t.pipeFromRigAtRight = t.pipeFromRig;
+  t.rightTimestampNs = t.timestampNs;
+  t.rgbFrame = t.index;
+  t.rgbTimestampNs = t.timestampNs;
+  t.pipeFromRigAtRgb = t.pipeFromRig;
+  if (!extended) return t;
+  const auto pose = [&values](std::size_t at) {
+    geometry::RigidTransform p;
+    p.translation = Eigen::Vector3d(values[at], values[at + 1], values[at + 2]);
+    p.rotation = geometry::rotationFromYawPitchRoll(values[at + 3], values[at + 4], values[at + 5]);
+    return p;
+  };
+  t.speedMmPerS = values[15];
+  t.sideSlipDeg = values[16];
+  t.overRead = values[17];
+  t.rightTimestampNs = static_cast<std::int64_t>(values[18]);
+  t.pipeFromRigAtRight = pose(19);
+  t.rgbFresh = present[25];
+  if (t.rgbFresh) {
+    t.rgbFrame = static_cast<std::int64_t>(values[25]);
+    t.rgbTimestampNs = static_cast<std::int64_t>(values[26]);
+    t.pipeFromRigAtRgb = pose(27);
+  }
   return t;
 }
 
-// Every row of RUN/truth.csv.
-std::vector<FrameTruth> readTruthCsv(const std::filesystem::path& csvPath) {
+// Every row of RUN/truth.csv (`extended`: truth_version 2).
+std::vector<FrameTruth> readTruthCsv(const std::filesystem::path& csvPath, bool extended) {
   std::ifstream csv(csvPath);
   if (!csv) throw InputError(csvPath.string() + ": not found");
   std::string line;
-  if (!std::getline(csv, line) || line != kCsvHeader) {
-    throw InputError(csvPath.string() + ": header must be '" + std::string(kCsvHeader) + "'");
+  const std::string header =
+      std::string(kCsvHeader) + (extended ? std::string(kCsvExtendedColumns) : std::string());
+  if (!std::getline(csv, line) || line != header) {
+    throw InputError(csvPath.string() + ": header must be '" + header + "'");
   }
   std::vector<FrameTruth> frames;
   for (long row = 1; std::getline(csv, line); ++row) {
     if (line.empty()) continue;
-    frames.push_back(parseTruthRow(line, csvPath.string(), row));
+    frames.push_back(parseTruthRow(line, csvPath.string(), row, extended));
   }
   return frames;
+}
+
+// truth.yaml's `motion_events` (version 2).
+std::vector<MotionEventTruth> readMotionEvents(const cv::FileNode& root, const std::string& file) {
+  std::vector<MotionEventTruth> events;
+  const cv::FileNode nodes = root["motion_events"];
+  for (int i = 0; i < static_cast<int>(nodes.size()); ++i) {
+    const cv::FileNode node = nodes[i];
+    const std::string where = "motion_events[" + std::to_string(i) + "]";
+    MotionEventTruth event;
+    event.reversal = static_cast<std::string>(node["kind"]) == "reversal";
+    event.fromNs = static_cast<std::int64_t>(readNumber(node["from_t_ns"], file, where));
+    event.toNs = static_cast<std::int64_t>(readNumber(node["to_t_ns"], file, where));
+    event.atPathMm = readNumber(node["at_path_mm"], file, where + ".at_path_mm");
+    event.backMm = readNumber(node["back_mm"], file, where + ".back_mm");
+    events.push_back(event);
+  }
+  return events;
 }
 
 }  // namespace
@@ -230,8 +359,11 @@ RunTruth loadTruth(const std::filesystem::path& runDirectory) {
   PipeModel pipe(params.pipe.nominalDiameterMm, params.pipe.ovalityPct, params.pipe.ovalityAxisDeg,
                  readTruthDefects(root, file), params.harsh.waterDepthMm);
   const double firstRing = readNumber(root["first_ring_axial_mm"], file, "first_ring_axial_mm");
-  std::vector<FrameTruth> frames = readTruthCsv(runDirectory / "truth.csv");
-  return RunTruth{params, std::move(pipe), std::move(frames), firstRing};
+  const int version = static_cast<int>(root["truth_version"]);
+  std::vector<FrameTruth> frames = readTruthCsv(runDirectory / "truth.csv", version == 2);
+  RunTruth truth{params, std::move(pipe), std::move(frames), firstRing, version, {}};
+  if (version == 2) truth.motionEvents = readMotionEvents(root, file);
+  return truth;
 }
 
 }  // namespace pipescan::sim

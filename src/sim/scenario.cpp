@@ -202,6 +202,20 @@ ScenarioParams makeScenario(const std::string& name) {
   throw InputError("unknown scenario '" + name + "' (valid:" + valid + ")");
 }
 
+bool hasCrawlerEffects(const MotionParams& m) {
+  const MotionParams defaults;
+  return m.sideSlipDeg != defaults.sideSlipDeg || m.sideSlipPeriodMm != defaults.sideSlipPeriodMm ||
+         !m.slipStretches.empty() || !m.stops.empty() || !m.reversals.empty() ||
+         m.vibrationMm != defaults.vibrationMm || m.vibrationDeg != defaults.vibrationDeg ||
+         m.vibrationHz != defaults.vibrationHz;
+}
+
+bool hasExtendedEffects(const ScenarioParams& p) {
+  return hasCrawlerEffects(p.motion) || !(p.ring == RingParams{}) || !(p.bloom == BloomParams{}) ||
+         !(p.speckle == SpeckleParams{}) || !(p.reflection == ReflectionParams{}) ||
+         !(p.invert == InvertParams{}) || !(p.timing == TimingParams{});
+}
+
 std::string scenarioHelp() {
   std::ostringstream text;
   text << "Scenarios (pipescan sim --scenario NAME):\n";

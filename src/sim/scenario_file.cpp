@@ -12,6 +12,7 @@
 #include "pipescan/common/input_error.h"
 #include "pipescan/io/rig_file.h"
 #include "pipescan/sim/scenario.h"
+#include "scenario_validation.h"
 #include "scenario_yaml.h"
 
 namespace pipescan::sim {
@@ -122,6 +123,39 @@ void bindNumber(Section& section, const std::string& key, double& field, double 
   section.on(key, [&section, &field, min, max](const cv::FileNode& node, const std::string& where) {
     field = section.number(node, where, min, max);
   });
+}
+
+// Binds a double field to a key, its range from the shared table (scenario_validation.h).
+void bindRange(Section& section, const std::string& key, double& field,
+               const detail::KeyRange& range) {
+  bindNumber(section, key, field, range.min, range.max);
+}
+
+void bindInteger(Section& section, const std::string& key, int& field,
+                 const detail::KeyRange& range) {
+  section.on(key, [&section, &field, range](const cv::FileNode& node, const std::string& where) {
+    field = static_cast<int>(section.integer(node, where, static_cast<long long>(range.min),
+                                             static_cast<long long>(range.max)));
+  });
+}
+
+// A list of maps, each read by `item` (which binds a fresh Section to a fresh element).
+template <typename Element, typename Bind>
+void bindList(Section& parent, const std::string& key, std::vector<Element>& field,
+              const char* expected, Bind bindItem) {
+  parent.on(key,
+            [&parent, &field, expected, bindItem](const cv::FileNode& n, const std::string& w) {
+              if (!n.isSeq() && !n.empty()) parent.fail(w, expected, n);
+              std::vector<Element> items;
+              for (int i = 0; i < static_cast<int>(n.size()); ++i) {
+                Element element;
+                Section section(parent.file(), w + "[" + std::to_string(i) + "]");
+                bindItem(section, element);
+                section.apply(n[i]);
+                items.push_back(element);
+              }
+              field = items;
+            });
 }
 
 void applyDefect(const Section& parent, const cv::FileNode& node, const std::string& where,
@@ -247,6 +281,118 @@ void bindMotion(Section& motion, MotionParams& m) {
   bindNumber(motion, "roll_drift_deg", m.rollDriftDeg);
   bindNumber(motion, "roll_drift_period_mm", m.rollDriftPeriodMm, 1.0);
   bindNumber(motion, "slip_noise_mm_per_sqrt_m", m.slipNoiseMmPerSqrtM, 0.0);
+  bindRange(motion, "side_slip_deg", m.sideSlipDeg, detail::kSideSlipDeg);
+  bindRange(motion, "side_slip_period_mm", m.sideSlipPeriodMm, detail::kSideSlipPeriodMm);
+  bindList(motion, "slip_stretches", m.slipStretches, "a list of {from_mm, to_mm, over_read}",
+           [](Section& item, SlipStretch& stretch) {
+             bindNumber(item, "from_mm", stretch.fromMm, 0.0, 1e7);
+             bindNumber(item, "to_mm", stretch.toMm, 0.0, 1e7);
+             bindRange(item, "over_read", stretch.overRead, detail::kOverRead);
+           });
+  bindList(motion, "stops", m.stops, "a list of {at_mm, duration_s}",
+           [](Section& item, MotionStop& stop) {
+             bindNumber(item, "at_mm", stop.atMm, 0.0, 1e7);
+             bindRange(item, "duration_s", stop.durationS, detail::kStopDurationS);
+           });
+  bindList(motion, "reversals", m.reversals, "a list of {at_mm, back_mm}",
+           [](Section& item, MotionReversal& reversal) {
+             bindNumber(item, "at_mm", reversal.atMm, 0.0, 1e7);
+             bindRange(item, "back_mm", reversal.backMm, detail::kReversalBackMm);
+           });
+  bindRange(motion, "vibration_mm", m.vibrationMm, detail::kVibrationMm);
+  bindRange(motion, "vibration_deg", m.vibrationDeg, detail::kVibrationDeg);
+  bindRange(motion, "vibration_hz", m.vibrationHz, detail::kVibrationHz);
+}
+
+void bindRing(Section& ring, RingParams& r) {
+  bindList(ring, "sectors", r.sectors, "a list of {clock_from_deg, clock_to_deg, gain}",
+           [](Section& item, RingSector& sector) {
+             bindNumber(item, "clock_from_deg", sector.clockFromDeg, -3600.0, 3600.0);
+             bindNumber(item, "clock_to_deg", sector.clockToDeg, -3600.0, 3600.0);
+             bindRange(item, "gain", sector.gain, detail::kSectorGain);
+           });
+  bindInteger(ring, "sector_count", r.sectorCount, detail::kSectorCount);
+  bindRange(ring, "sector_gain_min", r.sectorGainMin, detail::kSectorGainMin);
+  bindRange(ring, "sector_gain_max", r.sectorGainMax, detail::kSectorGainMax);
+  bindRange(ring, "sector_width_min_deg", r.sectorWidthMinDeg, detail::kSectorWidthMinDeg);
+  bindRange(ring, "sector_width_max_deg", r.sectorWidthMaxDeg, detail::kSectorWidthMaxDeg);
+  bindRange(ring, "sector_edge_deg", r.sectorEdgeDeg, detail::kSectorEdgeDeg);
+}
+
+void bindBloom(Section& bloom, BloomParams& b) {
+  bloom.on("full_well_dn", [&bloom, &b](const cv::FileNode& n, const std::string& w) {
+    const double value = bloom.number(n, w, 0.0, detail::kFullWellDn.max);
+    if (value != 0.0 && value < detail::kFullWellDn.min) {
+      throw InputError(bloom.file() + ": key '" + w + "' must be 0 (no blooming) or in [" +
+                       std::to_string(detail::kFullWellDn.min) + ", " +
+                       std::to_string(detail::kFullWellDn.max) + "], got " + std::to_string(value));
+    }
+    b.fullWellDn = value;
+  });
+  bindRange(bloom, "spill_fraction", b.spillFraction, detail::kSpillFraction);
+  bindInteger(bloom, "max_spread_px", b.maxSpreadPx, detail::kMaxSpreadPx);
+  bindRange(bloom, "halo_fraction", b.haloFraction, detail::kHaloFraction);
+  bindRange(bloom, "halo_sigma_px", b.haloSigmaPx, detail::kHaloSigmaPx);
+}
+
+void bindSpeckle(Section& speckle, SpeckleParams& sp) {
+  bindRange(speckle, "contrast", sp.contrast, detail::kSpeckleContrast);
+  bindRange(speckle, "wavelength_nm", sp.wavelengthNm, detail::kWavelengthNm);
+  bindRange(speckle, "f_number", sp.fNumber, detail::kFNumber);
+  bindRange(speckle, "pixel_pitch_um", sp.pixelPitchUm, detail::kPixelPitchUm);
+  bindRange(speckle, "decorrelation_mm", sp.decorrelationMm, detail::kDecorrelationMm);
+}
+
+void bindReflection(Section& reflection, ReflectionParams& r) {
+  bindRange(reflection, "wall_reflectance", r.wallReflectance, detail::kWallReflectance);
+  bindNumber(reflection, "wet_clock_from_deg", r.wetClockFromDeg, -3600.0, 3600.0);
+  bindNumber(reflection, "wet_clock_to_deg", r.wetClockToDeg, -3600.0, 3600.0);
+  reflection.on("water_mirror", [&reflection, &r](const cv::FileNode& n, const std::string& w) {
+    r.waterMirror = reflection.boolean(n, w);
+  });
+  bindInteger(reflection, "glare_patch_count", r.glarePatchCount, detail::kGlarePatchCount);
+  bindNumber(reflection, "glare_axial_from_mm", r.glareAxialFromMm, -1e7, 1e7);
+  bindNumber(reflection, "glare_axial_to_mm", r.glareAxialToMm, -1e7, 1e7);
+  bindRange(reflection, "glare_radius_min_mm", r.glareRadiusMinMm, detail::kGlareRadiusMm);
+  bindRange(reflection, "glare_radius_max_mm", r.glareRadiusMaxMm, detail::kGlareRadiusMm);
+  bindRange(reflection, "glare_film_reflectance", r.glareFilmReflectance, detail::kGlareFilm);
+  bindRange(reflection, "glare_roughness_deg", r.glareRoughnessDeg, detail::kGlareRoughnessDeg);
+}
+
+void bindInvert(Section& invert, InvertParams& in, const std::string& file) {
+  bindRange(invert, "water_laser_albedo", in.waterLaserAlbedo, detail::kWaterLaserAlbedo);
+  bindInteger(invert, "debris_count", in.debrisCount, detail::kDebrisCount);
+  bindNumber(invert, "debris_axial_from_mm", in.debrisAxialFromMm, -1e7, 1e7);
+  bindNumber(invert, "debris_axial_to_mm", in.debrisAxialToMm, -1e7, 1e7);
+  bindRange(invert, "debris_radius_min_mm", in.debrisRadiusMinMm, detail::kDebrisRadiusMm);
+  bindRange(invert, "debris_radius_max_mm", in.debrisRadiusMaxMm, detail::kDebrisRadiusMm);
+  bindRange(invert, "debris_spread_deg", in.debrisSpreadDeg, detail::kDebrisSpreadDeg);
+  bindRange(invert, "debris_sunk_fraction", in.debrisSunkFraction, detail::kDebrisSunk);
+  bindRange(invert, "debris_albedo", in.debrisAlbedo, detail::kDebrisAlbedo);
+  invert.on("debris_bgr", [&invert, &in, file](const cv::FileNode& n, const std::string& w) {
+    const std::vector<double> v = invert.numbers(n, w, 3);
+    for (std::size_t i = 0; i < 3; ++i) {
+      if (!(v[i] >= 0.0 && v[i] <= 255.0)) {
+        throw InputError(file + ": key '" + w + "' values must be in [0, 255]");
+      }
+    }
+    in.debrisBgr = Eigen::Vector3d(v[0], v[1], v[2]);
+  });
+}
+
+void bindTiming(Section& timing, TimingParams& t) {
+  bindRange(timing, "right_offset_ms", t.rightOffsetMs, detail::kRightOffsetMs);
+  timing.on("rgb_fps", [&timing, &t](const cv::FileNode& n, const std::string& w) {
+    const double value = timing.number(n, w, 0.0, detail::kRgbFps.max);
+    if (value != 0.0 && value < detail::kRgbFps.min) {
+      throw InputError(timing.file() + ": key '" + w +
+                       "' must be 0 (with every frame set) or in [" +
+                       std::to_string(detail::kRgbFps.min) + ", " +
+                       std::to_string(detail::kRgbFps.max) + "], got " + std::to_string(value));
+    }
+    t.rgbFps = value;
+  });
+  bindNumber(timing, "rgb_offset_ms", t.rgbOffsetMs, 0.0, 2000.0);
 }
 
 void bindImaging(Section& imaging, ImagingParams& im) {
@@ -300,6 +446,12 @@ void detail::readScenario(ScenarioParams& params, const cv::FileNode& root, cons
   Section motion(file, "motion");
   Section imaging(file, "imaging");
   Section harsh(file, "harsh");
+  Section ring(file, "ring");
+  Section bloom(file, "bloom");
+  Section speckle(file, "speckle");
+  Section reflection(file, "reflection");
+  Section invert(file, "invert");
+  Section timing(file, "timing");
   bindTopLevel(top, params, file, folder);
   bindLaser(laser, params.laser, file);
   bindCorrosion(corrosion, params.pipe);
@@ -308,6 +460,18 @@ void detail::readScenario(ScenarioParams& params, const cv::FileNode& root, cons
   bindMotion(motion, params.motion);
   bindImaging(imaging, params.imaging);
   bindHarsh(harsh, params.harsh);
+  bindRing(ring, params.ring);
+  bindBloom(bloom, params.bloom);
+  bindSpeckle(speckle, params.speckle);
+  bindReflection(reflection, params.reflection);
+  bindInvert(invert, params.invert, file);
+  bindTiming(timing, params.timing);
+  const std::pair<const char*, Section*> effects[] = {
+      {"ring", &ring},     {"bloom", &bloom},  {"speckle", &speckle}, {"reflection", &reflection},
+      {"invert", &invert}, {"timing", &timing}};
+  for (const auto& [name, section] : effects) {
+    top.on(name, [section](const cv::FileNode& n, const std::string&) { section->apply(n); });
+  }
   top.on("laser", [&](const cv::FileNode& n, const std::string&) { laser.apply(n); });
   top.on("pipe", [&](const cv::FileNode& n, const std::string&) { pipe.apply(n); });
   top.on("motion", [&](const cv::FileNode& n, const std::string&) { motion.apply(n); });
@@ -315,6 +479,105 @@ void detail::readScenario(ScenarioParams& params, const cv::FileNode& root, cons
   top.on("harsh", [&](const cv::FileNode& n, const std::string&) { harsh.apply(n); });
   top.apply(root);
 }
+
+namespace {
+
+void writeCrawlerEffects(cv::FileStorage& fs, const MotionParams& m) {
+  fs << "side_slip_deg" << m.sideSlipDeg << "side_slip_period_mm" << m.sideSlipPeriodMm;
+  fs << "slip_stretches"
+     << "[";
+  for (const SlipStretch& stretch : m.slipStretches) {
+    fs << "{:"
+       << "from_mm" << stretch.fromMm << "to_mm" << stretch.toMm << "over_read" << stretch.overRead
+       << "}";
+  }
+  fs << "]"
+     << "stops"
+     << "[";
+  for (const MotionStop& stop : m.stops) {
+    fs << "{:"
+       << "at_mm" << stop.atMm << "duration_s" << stop.durationS << "}";
+  }
+  fs << "]"
+     << "reversals"
+     << "[";
+  for (const MotionReversal& reversal : m.reversals) {
+    fs << "{:"
+       << "at_mm" << reversal.atMm << "back_mm" << reversal.backMm << "}";
+  }
+  fs << "]";
+  fs << "vibration_mm" << m.vibrationMm << "vibration_deg" << m.vibrationDeg << "vibration_hz"
+     << m.vibrationHz;
+}
+
+void writeEffects(cv::FileStorage& fs, const ScenarioParams& p) {
+  if (!(p.ring == RingParams{})) {
+    const RingParams& r = p.ring;
+    fs << "ring"
+       << "{"
+       << "sectors"
+       << "[";
+    for (const RingSector& sector : r.sectors) {
+      fs << "{:"
+         << "clock_from_deg" << sector.clockFromDeg << "clock_to_deg" << sector.clockToDeg << "gain"
+         << sector.gain << "}";
+    }
+    fs << "]"
+       << "sector_count" << r.sectorCount << "sector_gain_min" << r.sectorGainMin
+       << "sector_gain_max" << r.sectorGainMax << "sector_width_min_deg" << r.sectorWidthMinDeg
+       << "sector_width_max_deg" << r.sectorWidthMaxDeg << "sector_edge_deg" << r.sectorEdgeDeg
+       << "}";
+  }
+  if (!(p.bloom == BloomParams{})) {
+    const BloomParams& b = p.bloom;
+    fs << "bloom"
+       << "{"
+       << "full_well_dn" << b.fullWellDn << "spill_fraction" << b.spillFraction << "max_spread_px"
+       << b.maxSpreadPx << "halo_fraction" << b.haloFraction << "halo_sigma_px" << b.haloSigmaPx
+       << "}";
+  }
+  if (!(p.speckle == SpeckleParams{})) {
+    const SpeckleParams& sp = p.speckle;
+    fs << "speckle"
+       << "{"
+       << "contrast" << sp.contrast << "wavelength_nm" << sp.wavelengthNm << "f_number"
+       << sp.fNumber << "pixel_pitch_um" << sp.pixelPitchUm << "decorrelation_mm"
+       << sp.decorrelationMm << "}";
+  }
+  if (!(p.reflection == ReflectionParams{})) {
+    const ReflectionParams& r = p.reflection;
+    fs << "reflection"
+       << "{"
+       << "wall_reflectance" << r.wallReflectance << "wet_clock_from_deg" << r.wetClockFromDeg
+       << "wet_clock_to_deg" << r.wetClockToDeg << "water_mirror" << (r.waterMirror ? 1 : 0)
+       << "glare_patch_count" << r.glarePatchCount << "glare_axial_from_mm" << r.glareAxialFromMm
+       << "glare_axial_to_mm" << r.glareAxialToMm << "glare_radius_min_mm" << r.glareRadiusMinMm
+       << "glare_radius_max_mm" << r.glareRadiusMaxMm << "glare_film_reflectance"
+       << r.glareFilmReflectance << "glare_roughness_deg" << r.glareRoughnessDeg << "}";
+  }
+  if (!(p.invert == InvertParams{})) {
+    const InvertParams& in = p.invert;
+    fs << "invert"
+       << "{"
+       << "water_laser_albedo" << in.waterLaserAlbedo << "debris_count" << in.debrisCount
+       << "debris_axial_from_mm" << in.debrisAxialFromMm << "debris_axial_to_mm"
+       << in.debrisAxialToMm << "debris_radius_min_mm" << in.debrisRadiusMinMm
+       << "debris_radius_max_mm" << in.debrisRadiusMaxMm << "debris_spread_deg"
+       << in.debrisSpreadDeg << "debris_sunk_fraction" << in.debrisSunkFraction << "debris_albedo"
+       << in.debrisAlbedo << "debris_bgr"
+       << "[:" << in.debrisBgr.x() << in.debrisBgr.y() << in.debrisBgr.z() << "]"
+       << "}";
+  }
+  if (!(p.timing == TimingParams{})) {
+    const TimingParams& t = p.timing;
+    fs << "timing"
+       << "{"
+       << "right_offset_ms" << t.rightOffsetMs << "rgb_fps" << t.rgbFps << "rgb_offset_ms"
+       << t.rgbOffsetMs << "}";
+  }
+}
+
+}  // namespace
 
 void applyScenarioFile(ScenarioParams& params, const std::filesystem::path& path) {
   const std::string file = path.string();
@@ -404,7 +667,11 @@ void detail::writeScenario(cv::FileStorage& fs, const ScenarioParams& p,
      << m.rollDeg << "yaw_drift_deg" << m.yawDriftDeg << "yaw_drift_period_mm" << m.yawDriftPeriodMm
      << "pitch_drift_deg" << m.pitchDriftDeg << "pitch_drift_period_mm" << m.pitchDriftPeriodMm
      << "roll_drift_deg" << m.rollDriftDeg << "roll_drift_period_mm" << m.rollDriftPeriodMm
-     << "slip_noise_mm_per_sqrt_m" << m.slipNoiseMmPerSqrtM << "}";
+     << "slip_noise_mm_per_sqrt_m" << m.slipNoiseMmPerSqrtM;
+  // Keys beyond version 1 only where they are not the default, so that a version-1 scenario
+  // writes the very same file as before they existed.
+  if (hasCrawlerEffects(m)) writeCrawlerEffects(fs, m);
+  fs << "}";
 
   const ImagingParams& im = p.imaging;
   fs << "imaging"
@@ -429,6 +696,7 @@ void detail::writeScenario(cv::FileStorage& fs, const ScenarioParams& p,
   for (const std::int64_t frame : h.laserOffFrames) fs << static_cast<int>(frame);
   fs << "]"
      << "}";
+  writeEffects(fs, p);
 }
 
 }  // namespace pipescan::sim

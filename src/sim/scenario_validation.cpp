@@ -1,11 +1,13 @@
 #include "scenario_validation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <optional>
 #include <string>
 
-#include "frame_schedule.h"
+#include "crawler_clock.h"
 #include "pipescan/common/input_error.h"
 
 namespace pipescan::sim::detail {
@@ -13,14 +15,160 @@ namespace pipescan::sim::detail {
 namespace {
 
 std::string fmt(double value) {
-  return std::to_string(value);
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", value);
+  return text;
 }
 
 void require(bool ok, const std::string& message) {
   if (!ok) throw InputError(message);
 }
 
+// Ranges that must be ordered: from <= to (or from < to when `strict`).
+void requireOrdered(double from, double to, const std::string& fromKey, const std::string& toKey,
+                    bool strict) {
+  require(strict ? from < to : from <= to, fromKey + " (" + fmt(from) + ") must be " +
+                                               (strict ? "<" : "<=") + " " + toKey + " (" +
+                                               fmt(to) + ")");
+}
+
+void requireFinite(double value, const std::string& key) {
+  require(std::isfinite(value), key + " must be a finite number");
+}
+
+void validateMotionEffects(const MotionParams& m) {
+  requireInRange(kSideSlipDeg, m.sideSlipDeg);
+  requireInRange(kSideSlipPeriodMm, m.sideSlipPeriodMm);
+  requireInRange(kVibrationMm, m.vibrationMm);
+  requireInRange(kVibrationDeg, m.vibrationDeg);
+  requireInRange(kVibrationHz, m.vibrationHz);
+  std::vector<SlipStretch> stretches = m.slipStretches;
+  std::sort(stretches.begin(), stretches.end(),
+            [](const SlipStretch& a, const SlipStretch& b) { return a.fromMm < b.fromMm; });
+  for (std::size_t i = 0; i < stretches.size(); ++i) {
+    const SlipStretch& stretch = stretches[i];
+    requireFinite(stretch.fromMm, "motion.slip_stretches[].from_mm");
+    require(stretch.fromMm >= 0.0,
+            "motion.slip_stretches[].from_mm must be >= 0, got " + fmt(stretch.fromMm));
+    requireOrdered(stretch.fromMm, stretch.toMm, "motion.slip_stretches[].from_mm",
+                   "motion.slip_stretches[].to_mm", true);
+    requireInRange(kOverRead, stretch.overRead);
+    if (i > 0) {
+      require(stretches[i - 1].toMm <= stretch.fromMm,
+              "motion.slip_stretches: the stretches from " + fmt(stretches[i - 1].fromMm) +
+                  " and from " + fmt(stretch.fromMm) + " mm overlap");
+    }
+  }
+  for (const MotionStop& stop : m.stops) {
+    requireFinite(stop.atMm, "motion.stops[].at_mm");
+    require(stop.atMm >= 0.0, "motion.stops[].at_mm must be >= 0, got " + fmt(stop.atMm));
+    requireInRange(kStopDurationS, stop.durationS);
+  }
+  for (const MotionReversal& reversal : m.reversals) {
+    requireFinite(reversal.atMm, "motion.reversals[].at_mm");
+    requireInRange(kReversalBackMm, reversal.backMm);
+    require(reversal.backMm <= reversal.atMm, "motion.reversals[].back_mm (" +
+                                                  fmt(reversal.backMm) + ") must be <= at_mm (" +
+                                                  fmt(reversal.atMm) +
+                                                  "): the crawler backs up past "
+                                                  "its start");
+  }
+}
+
+void validateRing(const RingParams& ring) {
+  for (const RingSector& sector : ring.sectors) {
+    requireFinite(sector.clockFromDeg, "ring.sectors[].clock_from_deg");
+    requireFinite(sector.clockToDeg, "ring.sectors[].clock_to_deg");
+    requireInRange(kSectorGain, sector.gain);
+  }
+  requireInRange(kSectorCount, ring.sectorCount);
+  requireInRange(kSectorGainMin, ring.sectorGainMin);
+  requireInRange(kSectorGainMax, ring.sectorGainMax);
+  requireOrdered(ring.sectorGainMin, ring.sectorGainMax, kSectorGainMin.key, kSectorGainMax.key,
+                 false);
+  requireInRange(kSectorWidthMinDeg, ring.sectorWidthMinDeg);
+  requireInRange(kSectorWidthMaxDeg, ring.sectorWidthMaxDeg);
+  requireOrdered(ring.sectorWidthMinDeg, ring.sectorWidthMaxDeg, kSectorWidthMinDeg.key,
+                 kSectorWidthMaxDeg.key, false);
+  requireInRange(kSectorEdgeDeg, ring.sectorEdgeDeg);
+}
+
+void validateSensor(const BloomParams& bloom, const SpeckleParams& speckle) {
+  if (bloom.fullWellDn != 0.0) requireInRange(kFullWellDn, bloom.fullWellDn);
+  requireInRange(kSpillFraction, bloom.spillFraction);
+  requireInRange(kHaloFraction, bloom.haloFraction);
+  require(bloom.spillFraction + bloom.haloFraction <= 1.0 + 1e-12,
+          "bloom.spill_fraction + bloom.halo_fraction must be <= 1 (shares of the excess "
+          "charge), got " +
+              fmt(bloom.spillFraction + bloom.haloFraction));
+  requireInRange(kMaxSpreadPx, bloom.maxSpreadPx);
+  requireInRange(kHaloSigmaPx, bloom.haloSigmaPx);
+  requireInRange(kSpeckleContrast, speckle.contrast);
+  requireInRange(kWavelengthNm, speckle.wavelengthNm);
+  requireInRange(kFNumber, speckle.fNumber);
+  requireInRange(kPixelPitchUm, speckle.pixelPitchUm);
+  requireInRange(kDecorrelationMm, speckle.decorrelationMm);
+}
+
+void validateReflection(const ReflectionParams& r) {
+  requireInRange(kWallReflectance, r.wallReflectance);
+  requireFinite(r.wetClockFromDeg, "reflection.wet_clock_from_deg");
+  requireFinite(r.wetClockToDeg, "reflection.wet_clock_to_deg");
+  requireInRange(kGlarePatchCount, r.glarePatchCount);
+  requireInRange(kGlareFilm, r.glareFilmReflectance);
+  requireInRange(kGlareRoughnessDeg, r.glareRoughnessDeg);
+  if (r.glarePatchCount > 0) {
+    requireOrdered(r.glareAxialFromMm, r.glareAxialToMm, "reflection.glare_axial_from_mm",
+                   "reflection.glare_axial_to_mm", true);
+    requireInRange(kGlareRadiusMm, r.glareRadiusMinMm);
+    requireInRange({"reflection.glare_radius_max_mm", kGlareRadiusMm.min, kGlareRadiusMm.max},
+                   r.glareRadiusMaxMm);
+    requireOrdered(r.glareRadiusMinMm, r.glareRadiusMaxMm, "reflection.glare_radius_min_mm",
+                   "reflection.glare_radius_max_mm", false);
+  }
+}
+
+void validateInvert(const InvertParams& in) {
+  requireInRange(kWaterLaserAlbedo, in.waterLaserAlbedo);
+  requireInRange(kDebrisCount, in.debrisCount);
+  if (in.debrisCount > 0) {
+    requireOrdered(in.debrisAxialFromMm, in.debrisAxialToMm, "invert.debris_axial_from_mm",
+                   "invert.debris_axial_to_mm", true);
+    requireInRange(kDebrisRadiusMm, in.debrisRadiusMinMm);
+    requireInRange({"invert.debris_radius_max_mm", kDebrisRadiusMm.min, kDebrisRadiusMm.max},
+                   in.debrisRadiusMaxMm);
+    requireOrdered(in.debrisRadiusMinMm, in.debrisRadiusMaxMm, "invert.debris_radius_min_mm",
+                   "invert.debris_radius_max_mm", false);
+    requireInRange(kDebrisSpreadDeg, in.debrisSpreadDeg);
+    requireInRange(kDebrisSunk, in.debrisSunkFraction);
+    requireInRange(kDebrisAlbedo, in.debrisAlbedo);
+    for (int c = 0; c < 3; ++c) {
+      require(in.debrisBgr[c] >= 0.0 && in.debrisBgr[c] <= 255.0,
+              "invert.debris_bgr values must be in [0, 255]");
+    }
+  }
+}
+
+void validateTiming(const TimingParams& t) {
+  requireInRange(kRightOffsetMs, t.rightOffsetMs);
+  if (t.rgbFps != 0.0) {
+    requireInRange(kRgbFps, t.rgbFps);
+    require(t.rgbOffsetMs >= 0.0 && t.rgbOffsetMs < 1000.0 / t.rgbFps,
+            "timing.rgb_offset_ms must be in [0, 1000 / rgb_fps) = [0, " + fmt(1000.0 / t.rgbFps) +
+                "), got " + fmt(t.rgbOffsetMs));
+  } else {
+    require(t.rgbOffsetMs == 0.0,
+            "timing.rgb_offset_ms needs timing.rgb_fps (the colour camera's own clock)");
+  }
+}
+
 }  // namespace
+
+void requireInRange(const KeyRange& range, double value) {
+  require(std::isfinite(value) && value >= range.min && value <= range.max,
+          std::string(range.key) + " must be in [" + fmt(range.min) + ", " + fmt(range.max) +
+              "], got " + fmt(value));
+}
 
 void validateScenario(const ScenarioParams& p) {
   require(p.fps > 0.0 && std::isfinite(p.fps), "fps must be > 0, got " + fmt(p.fps));
@@ -48,16 +196,22 @@ void validateScenario(const ScenarioParams& p) {
           "laser.emitter_mm must lie on laser.plane (distance " +
               fmt(p.laser.planeInRig.signedDistance(p.laser.emitterInRigMm)) + " mm)");
   require(p.harsh.ghostRelativeIntensity >= 0.0, "harsh.ghost_relative_intensity must be >= 0");
+  validateMotionEffects(p.motion);
+  validateRing(p.ring);
+  validateSensor(p.bloom, p.speckle);
+  validateReflection(p.reflection);
+  validateInvert(p.invert);
+  validateTiming(p.timing);
 }
 
 void checkRigClearance(const ScenarioParams& params, const PipeModel& pipe,
-                       const RobotTrajectory& trajectory,
+                       const CrawlerClock& clock,
                        const std::vector<Eigen::Vector3d>& pointsInRigMm) {
   const double r0 =
       pipe.nominalRadiusMm() * (1.0 - pipe.ovalityPct() / 100.0) - pipe.maxProtrusionMm();
   const std::optional<double> waterY = pipe.waterSurfaceYMm();
   for (std::int64_t frame : {std::int64_t{0}, params.frameCount - 1}) {
-    const geometry::RigidTransform pose = trajectory.pipeFromRig(pathMmAtFrame(params, frame));
+    const geometry::RigidTransform pose = clock.left(frame).pipeFromRig;
     for (const Eigen::Vector3d& local : pointsInRigMm) {
       const Eigen::Vector3d at = pose * local;
       if (std::hypot(at.x(), at.y()) > 0.8 * r0) {

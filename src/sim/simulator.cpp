@@ -14,6 +14,7 @@
 #include "camera_rays.h"
 #include "colour_camera_renderer.h"
 #include "corrosion_pits.h"
+#include "crawler_clock.h"
 #include "frame_schedule.h"
 #include "ir_camera_renderer.h"
 #include "laser_sheet.h"
@@ -40,6 +41,7 @@ struct Simulator::Impl {
   geometry::Plane plane;
   PipeModel pipe;
   RobotTrajectory trajectory;
+  detail::CrawlerClock clock;
   detail::WallTexture texture;
   std::array<detail::CameraRays, 3> rays;  // left, right, rgb (empty unless imaging.renderRgb)
   detail::WallRayCaster caster;
@@ -51,17 +53,30 @@ struct Simulator::Impl {
 
   explicit Impl(const ScenarioParams& p);
 
-  double pathMm(std::int64_t frame) const { return detail::pathMmAtFrame(params, frame); }
   // Pipe-frame z where the laser plane meets the axis with the rig at `pose`.
   double ringAxialMm(const geometry::RigidTransform& pose) const {
     const Eigen::Vector3d n = pose.rotation * plane.normal;
     const double d = plane.offset - n.dot(pose.translation);
     return -d / n.z();
   }
-  TrueRingPoint trueRingPoint(double clockDeg, const geometry::RigidTransform& pipeFromRig) const;
+  // The sheet's centre plane meets the wall at pipe clock `clockDeg`, the rig at `pipeFromRig`:
+  // the point's positions, deviation and water; not its visibility.
+  TrueRingPoint ringPointOnWall(double clockDeg, const geometry::RigidTransform& pipeFromRig) const;
+  // Whether camera `camera` (0 left, 1 right), the rig at `pipeFromRig`, images the point at
+  // `inRigMm` (pipe frame `inPipeMm`), and where.
+  bool imagedBy(int camera, const Eigen::Vector3d& inRigMm, const Eigen::Vector3d& inPipeMm,
+                const geometry::RigidTransform& pipeFromRig, Eigen::Vector2d& pixel) const;
 };
 
 namespace {
+
+// Path length up to which the trajectory is tabulated: the longest reached in the run, with a
+// margin for the right camera's and the colour camera's later exposures.
+double tabulatedPathMm(const ScenarioParams& p) {
+  const detail::MotionTimeline timeline(p.motion);
+  if (timeline.uniform()) return detail::pathMmAtFrame(p, p.frameCount) + 100.0;
+  return timeline.maxPathMm(static_cast<double>(p.frameCount) / p.fps) + 100.0;
+}
 
 std::array<detail::CameraRays, 3> buildRigRays(const geometry::Rig& rig,
                                                const Eigen::Vector3d& laserNormal, bool rgb) {
@@ -79,8 +94,8 @@ Simulator::Impl::Impl(const ScenarioParams& p)
       rig(p.rig),
       plane(p.laser.planeInRig),
       pipe(detail::makePipeModel(p)),
-      trajectory(p.motion, p.rig.mmPerCount(), p.seed,
-                 detail::pathMmAtFrame(p, p.frameCount) + 100.0),
+      trajectory(p.motion, p.rig.mmPerCount(), p.seed, tabulatedPathMm(p)),
+      clock(params, trajectory),
       texture(0.5 * p.pipe.nominalDiameterMm, p.imaging, p.pipe.look, p.seed),
       rays(buildRigRays(p.rig, p.laser.planeInRig.normal, p.imaging.renderRgb)),
       caster(pipe),
@@ -90,8 +105,7 @@ Simulator::Impl::Impl(const ScenarioParams& p)
   if (params.laser.writePlaneToRig) rig.laserPlane = plane;
   rig.nominalDiameterMm = params.pipe.nominalDiameterMm;
   detail::checkRigClearance(
-      params, pipe, trajectory,
-      {rays[0].centreInRig, rays[1].centreInRig, params.laser.emitterInRigMm});
+      params, pipe, clock, {rays[0].centreInRig, rays[1].centreInRig, params.laser.emitterInRigMm});
 
   const double shadingScale =
       detail::ringShadingScale(pipe.nominalRadiusMm(), std::abs(params.laser.emitterInRigMm.z()));
@@ -136,11 +150,11 @@ void Simulator::render(std::int64_t frameIndex, FrameSet& frame) {
   frame.right.create(s.rig.right.heightPx, s.rig.right.widthPx, CV_8UC1);
   s.irCameras->render(s.rays[0], detail::kLeftNoise, frameIndex, t.pipeFromRig, t.laserOn,
                       frame.left);
-  s.irCameras->render(s.rays[1], detail::kRightNoise, frameIndex, t.pipeFromRig, t.laserOn,
+  s.irCameras->render(s.rays[1], detail::kRightNoise, frameIndex, t.pipeFromRigAtRight, t.laserOn,
                       frame.right);
-  if (s.colourCamera) {
+  if (s.colourCamera && t.rgbFresh) {
     frame.rgb.create(s.rig.rgb.heightPx, s.rig.rgb.widthPx, CV_8UC3);
-    s.colourCamera->render(frameIndex, t.pipeFromRig, frame.rgb);
+    s.colourCamera->render(t.rgbFrame, t.pipeFromRigAtRgb, frame.rgb);
   } else {
     frame.rgb.release();
   }
@@ -150,32 +164,46 @@ FrameTruth Simulator::truth(std::int64_t frameIndex) const {
   const Impl& s = *impl_;
   FrameTruth t;
   t.index = frameIndex;
-  t.timestampNs = detail::timestampNsAtFrame(s.params, frameIndex);
-  t.pathMm = s.pathMm(frameIndex);
+  const detail::Exposure left = s.clock.left(frameIndex);
+  t.timestampNs = left.timestampNs;
+  t.pathMm = left.pathMm;
   t.encoderCounts = s.trajectory.encoderCounts(t.pathMm);
-  t.pipeFromRig = s.trajectory.pipeFromRig(t.pathMm);
-  const Attitude a = s.trajectory.attitude(t.pathMm);
-  t.yawDeg = a.yawDeg;
-  t.pitchDeg = a.pitchDeg;
-  t.rollDeg = a.rollDeg;
+  t.pipeFromRig = left.pipeFromRig;
+  t.yawDeg = left.attitude.yawDeg;
+  t.pitchDeg = left.attitude.pitchDeg;
+  t.rollDeg = left.attitude.rollDeg;
   t.laserOn = detail::laserOnAtFrame(s.params, frameIndex);
   t.ringAxialMm = s.ringAxialMm(t.pipeFromRig);
-  t.distanceMm = t.ringAxialMm - s.ringAxialMm(s.trajectory.pipeFromRig(0.0));
+  t.distanceMm = t.ringAxialMm - s.ringAxialMm(s.clock.left(0).pipeFromRig);
   t.meanDiameterMm = s.pipe.meanDiameterMm(t.ringAxialMm, false);
   t.meanDiameterWithDefectsMm = s.pipe.meanDiameterMm(t.ringAxialMm, true);
+  t.speedMmPerS = left.speedMmPerS;
+  t.sideSlipDeg = s.trajectory.sideSlipDeg(t.pathMm);
+  t.overRead = s.trajectory.overReadAt(t.pathMm);
+  const detail::Exposure right = s.clock.right(frameIndex);
+  t.rightTimestampNs = right.timestampNs;
+  t.pipeFromRigAtRight = right.pipeFromRig;
+  const std::optional<std::int64_t> colourFrame = s.clock.colourFrame(frameIndex);
+  t.rgbFresh = s.params.imaging.renderRgb && colourFrame.has_value();
+  if (t.rgbFresh) {
+    const detail::Exposure colour = s.clock.colour(*colourFrame);
+    t.rgbFrame = *colourFrame;
+    t.rgbTimestampNs = colour.timestampNs;
+    t.pipeFromRigAtRgb = colour.pipeFromRig;
+  }
   return t;
 }
 
-TrueRingPoint Simulator::Impl::trueRingPoint(double clockDeg,
-                                             const geometry::RigidTransform& pipeFromRig) const {
+TrueRingPoint Simulator::Impl::ringPointOnWall(double clockDeg,
+                                               const geometry::RigidTransform& pipeFromRig) const {
   const geometry::RigidTransform rigFromPipe = pipeFromRig.inverse();
   const Eigen::Vector3d n = pipeFromRig.rotation * plane.normal;
   const double d = plane.offset - n.dot(pipeFromRig.translation);
   TrueRingPoint point;
   point.clockDeg = clockDeg;
-  const double clock = point.clockDeg * kRadPerDeg;
-  const double sx = std::sin(clock);
-  const double sy = -std::cos(clock);
+  const double clockRad = point.clockDeg * kRadPerDeg;
+  const double sx = std::sin(clockRad);
+  const double sy = -std::cos(clockRad);
   // z on the plane for wall radius r: n.(r sx, r sy, z) + d = 0; r depends on z through the
   // height field. Fixed-point iteration contracts by (plane tilt x wall slope) << 1.
   double z = -d / n.z();
@@ -193,33 +221,25 @@ TrueRingPoint Simulator::Impl::trueRingPoint(double clockDeg,
   point.deviationMm = pipe.deviationMm(point.clockDeg, z);
   const std::optional<double> waterY = pipe.waterSurfaceYMm();
   point.underWater = waterY && point.inPipeMm.y() > *waterY;
-  const geometry::RigidTransform* poses[2] = {nullptr, &rig.rightFromLeft};
-  const geometry::CameraModel* cameras[2] = {&rig.left, &rig.right};
-  for (int c = 0; c < 2; ++c) {
-    const Eigen::Vector3d inCamera = poses[c] ? *poses[c] * point.inRigMm : point.inRigMm;
-    bool visible = inCamera.z() > 1.0 && !point.underWater;
-    Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
-    if (visible) {
-      pixel = cameras[c]->project(inCamera);
-      visible = cameras[c]->contains(pixel);
-    }
-    if (visible) {
-      // Not hidden behind the wall (a protrusion) on the way from the camera.
-      const Eigen::Vector3d centre = pipeFromRig * rays[static_cast<std::size_t>(c)].centreInRig;
-      const Eigen::Vector3d toPoint = point.inPipeMm - centre;
-      const double length = toPoint.norm();
-      const detail::Hit hit = caster.cast(centre, toPoint / length);
-      visible = hit.surface == detail::Surface::Wall && std::abs(hit.t - length) < 1e-3;
-    }
-    if (c == 0) {
-      point.visibleLeft = visible;
-      point.leftPixel = pixel;
-    } else {
-      point.visibleRight = visible;
-      point.rightPixel = pixel;
-    }
-  }
   return point;
+}
+
+bool Simulator::Impl::imagedBy(int camera, const Eigen::Vector3d& inRigMm,
+                               const Eigen::Vector3d& inPipeMm,
+                               const geometry::RigidTransform& pipeFromRig,
+                               Eigen::Vector2d& pixel) const {
+  const geometry::CameraModel& model = camera == 0 ? rig.left : rig.right;
+  const Eigen::Vector3d inCamera = camera == 0 ? inRigMm : rig.rightFromLeft * inRigMm;
+  pixel = Eigen::Vector2d::Zero();
+  if (!(inCamera.z() > 1.0)) return false;
+  pixel = model.project(inCamera);
+  if (!model.contains(pixel)) return false;
+  // Not hidden behind the wall (a protrusion) on the way from the camera.
+  const Eigen::Vector3d centre = pipeFromRig * rays[static_cast<std::size_t>(camera)].centreInRig;
+  const Eigen::Vector3d toPoint = inPipeMm - centre;
+  const double length = toPoint.norm();
+  const detail::Hit hit = caster.cast(centre, toPoint / length);
+  return hit.surface == detail::Surface::Wall && std::abs(hit.t - length) < 1e-3;
 }
 
 std::vector<TrueRingPoint> Simulator::trueRingPoints(std::int64_t frameIndex, int count) const {
@@ -227,9 +247,42 @@ std::vector<TrueRingPoint> Simulator::trueRingPoints(std::int64_t frameIndex, in
   std::vector<TrueRingPoint> points;
   if (count <= 0) return points;
   points.reserve(static_cast<std::size_t>(count));
-  const geometry::RigidTransform pipeFromRig = s.trajectory.pipeFromRig(s.pathMm(frameIndex));
-  for (int k = 0; k < count; ++k) points.push_back(s.trueRingPoint(360.0 * k / count, pipeFromRig));
+  const geometry::RigidTransform leftPose = s.clock.left(frameIndex).pipeFromRig;
+  const geometry::RigidTransform rightPose = s.clock.right(frameIndex).pipeFromRig;
+  const bool together = s.params.timing.rightOffsetMs == 0.0;
+  for (int k = 0; k < count; ++k) {
+    const double clockDeg = 360.0 * k / count;
+    TrueRingPoint point = s.ringPointOnWall(clockDeg, leftPose);
+    point.visibleLeft = !point.underWater &&
+                        s.imagedBy(0, point.inRigMm, point.inPipeMm, leftPose, point.leftPixel);
+    point.inPipeAtRightMm = point.inPipeMm;
+    if (together) {
+      point.visibleRight = !point.underWater &&
+                           s.imagedBy(1, point.inRigMm, point.inPipeMm, leftPose, point.rightPixel);
+    } else {
+      // The right camera exposes at another instant: the sheet lies elsewhere on the wall.
+      const TrueRingPoint atRight = s.ringPointOnWall(clockDeg, rightPose);
+      point.inPipeAtRightMm = atRight.inPipeMm;
+      point.visibleRight = !atRight.underWater && s.imagedBy(1, atRight.inRigMm, atRight.inPipeMm,
+                                                             rightPose, point.rightPixel);
+    }
+    points.push_back(point);
+  }
   return points;
+}
+
+std::vector<MotionEventTruth> Simulator::motionEvents() const {
+  std::vector<MotionEventTruth> events;
+  for (const detail::DriveEvent& event : impl_->clock.timeline().events()) {
+    MotionEventTruth truth;
+    truth.reversal = event.kind == detail::DriveEvent::Kind::Reversal;
+    truth.fromNs = std::llround(event.fromS * 1e9);
+    truth.toNs = std::llround(event.toS * 1e9);
+    truth.atPathMm = event.atPathMm;
+    truth.backMm = event.backMm;
+    events.push_back(truth);
+  }
+  return events;
 }
 
 }  // namespace pipescan::sim

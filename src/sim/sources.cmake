@@ -8,6 +8,9 @@ list(APPEND PIPESCAN_CORE_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/corrosion_pits.cpp
   ${CMAKE_CURRENT_LIST_DIR}/pipe_model.cpp
   ${CMAKE_CURRENT_LIST_DIR}/robot_trajectory.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/motion_timeline.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/vibration.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/crawler_clock.cpp
   ${CMAKE_CURRENT_LIST_DIR}/counter_rng.cpp
   # Ray casting against the wall: whole rows in float, exact hits near defects in double.
   ${CMAKE_CURRENT_LIST_DIR}/bulk_wall_caster.cpp

@@ -1,5 +1,7 @@
 # Tests of the sim module.
 list(APPEND PIPESCAN_MODULE_TESTS
+  ${CMAKE_CURRENT_LIST_DIR}/test_crawler_motion.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/test_effect_files.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_pipe_model.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_ray_casting.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_scenario.cpp

@@ -16,10 +16,12 @@ struct Attitude {
   double rollDeg = 0.0;
 };
 
-/// The crawler's kinematics: rolling without slip along its body axis, the heading a slow
-/// drift around its initial value (MotionParams). The pose is a pure function of the path
-/// length s (mm travelled along the body axis since the start), so frames can be asked for in
-/// any order. Immutable after construction; thread-safe.
+/// The crawler's kinematics: rolling along its body axis, the heading a slow drift around its
+/// initial value (MotionParams), the path turned from the heading by the side-slip angle
+/// (horizontally). The pose is a pure function of the path length s (mm travelled along the
+/// path since the start, less any backing up), so frames can be asked for in any order; time
+/// (stops, reversals, vibration) is added by the Simulator. Immutable after construction;
+/// thread-safe.
 class RobotTrajectory {
  public:
   /// `encoderMmPerCount` > 0; `seed` drives the wheel-slip noise; positions are tabulated up
@@ -31,11 +33,18 @@ class RobotTrajectory {
   Attitude attitude(double pathMm) const;
   /// pipe_from_rig at path length `pathMm`: X_pipe = R X_rig + t.
   geometry::RigidTransform pipeFromRig(double pathMm) const;
-  /// The signed cumulative encoder count at path length `pathMm`: floor((s + slip(s)) / mm
-  /// per count), slip the wheel-slip random walk (0 without slip noise).
+  /// The signed cumulative encoder count at path length `pathMm`: floor((odometer(s) +
+  /// slip(s)) / mm per count), slip the wheel-slip random walk (0 without slip noise).
   std::int64_t encoderCounts(double pathMm) const;
   /// The wheel-slip error of the encoder's distance at `pathMm`, mm.
   double slipMm(double pathMm) const;
+  /// The distance the wheel has rolled at path length `pathMm`: s plus the over-read of every
+  /// slip stretch passed (s itself without stretches), mm.
+  double odometerMm(double pathMm) const;
+  /// The over-read of the slip stretch at `pathMm` (0 outside every stretch).
+  double overReadAt(double pathMm) const;
+  /// Side-slip angle at `pathMm`: the path heads this far right of the body axis, degrees.
+  double sideSlipDeg(double pathMm) const;
 
  private:
   Eigen::Vector3d forward(double pathMm) const;

@@ -16,6 +16,8 @@ struct RunTruth {
   PipeModel pipe;                  ///< The wall, with every defect (generated pits included).
   std::vector<FrameTruth> frames;  ///< One per frame of frames.csv, in order.
   double firstRingAxialMm = 0.0;   ///< Pipe-frame z of frame 0's ring: distance_mm's zero.
+  int truthVersion = 1;            ///< 2: extended effects (docs/simulator.md).
+  std::vector<MotionEventTruth> motionEvents;  ///< Stops and reversals (version 2).
 };
 
 /// Reads RUN/truth.yaml and RUN/truth.csv written by writeRun. Throws InputError naming the file

@@ -33,6 +33,15 @@ void applyScenarioFile(ScenarioParams& params, const std::filesystem::path& path
 void saveScenarioFile(const ScenarioParams& params, const std::filesystem::path& path,
                       const std::string& rigFile = "");
 
+/// True when `motion` uses a crawler effect (side-slip, slip stretches, stops, reversals,
+/// vibration).
+bool hasCrawlerEffects(const MotionParams& motion);
+
+/// True when `params` uses any effect beyond version 1 of the scenario and truth formats
+/// (crawler effects, ring, bloom, speckle, reflection, invert, timing): then truth.yaml is
+/// truth_version 2 and truth.csv has the extended columns (docs/simulator.md).
+bool hasExtendedEffects(const ScenarioParams& params);
+
 /// Multi-line text for `pipescan sim --help`: each scenario with its main parameters, then
 /// every override-file key with its meaning.
 std::string scenarioHelp();

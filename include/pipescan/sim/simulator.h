@@ -48,6 +48,9 @@ class Simulator {
   /// `count` true ring points of frame `frameIndex` at clock 360 i / count (pipe frame).
   std::vector<TrueRingPoint> trueRingPoints(std::int64_t frameIndex, int count) const;
 
+  /// The crawler's stops and reversals, in time order.
+  std::vector<MotionEventTruth> motionEvents() const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
