@@ -102,7 +102,7 @@ std::unique_ptr<RingStream> rebuildInOrder(const std::filesystem::path& journal,
                                            const std::filesystem::path& out,
                                            std::optional<double> nominalDiameterMm) {
   auto stream = std::make_unique<RingStream>(out, true, nominalDiameterMm);
-  ProgressLine progress("map in order", 0);
+  std::optional<ProgressLine> progress;  // its total is known once the journal is indexed
   const JournalRebuild rebuilt = replayJournalInOrder(
       journal,
       [&](std::string_view topic, std::string_view payload) {
@@ -113,9 +113,10 @@ std::unique_ptr<RingStream> rebuildInOrder(const std::filesystem::path& journal,
         }
       },
       [&](std::int64_t done, std::int64_t total) {
-        progress.update(done, std::to_string(total) + " messages");
+        if (!progress) progress.emplace("station: building OUT in the daemon's order", total);
+        progress->update(done, "messages");
       });
-  progress.finish();
+  if (progress) progress->finish();
   if (!rebuilt.journalComplete && !rebuilt.journalProblem.empty()) {
     std::fprintf(stderr, "station: journal: %s\n", rebuilt.journalProblem.c_str());
   }
