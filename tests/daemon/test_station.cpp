@@ -126,6 +126,53 @@ bool hasScratchFiles(const std::filesystem::path& out) {
   return false;
 }
 
+// A station with backfill (`stationOptions` more, `stationEnvironment`) and then a daemon of
+// finiteDaemonConfig (`daemonOptions` more, `daemonEnvironment`), run until both exited; returns
+// the station's log. Both must exit 0.
+using Environment = std::vector<std::pair<std::string, std::string>>;
+std::string runStationAndDaemon(const pipescan::testing::TempDir& dir,
+                                const std::filesystem::path& config,
+                                const std::vector<std::string>& stationOptions,
+                                const Environment& stationEnvironment,
+                                const std::vector<std::string>& daemonOptions,
+                                const Environment& daemonEnvironment) {
+  std::vector<std::string> stationArguments = {"station",
+                                               "--connect",
+                                               "ipc://" + (dir / "tether").string(),
+                                               "--backfill",
+                                               "ipc://" + (dir / "backfill").string(),
+                                               "--out",
+                                               (dir / "OUT").string()};
+  stationArguments.insert(stationArguments.end(), stationOptions.begin(), stationOptions.end());
+  ChildProcess station(builtProgram("src/app/pipescan"), stationArguments, stationEnvironment,
+                       dir / "station.log");
+  std::vector<std::string> daemonArguments = {"--config", config.string()};
+  daemonArguments.insert(daemonArguments.end(), daemonOptions.begin(), daemonOptions.end());
+  ChildProcess daemon(builtProgram("src/daemon/pipescand"), daemonArguments, daemonEnvironment,
+                      dir / "daemon.log");
+  const auto daemonExit = daemon.wait(180s);
+  const auto stationExit = station.wait(90s);
+  INFO(daemon.log());
+  INFO(station.log());
+  REQUIRE(daemonExit == 0);
+  REQUIRE(stationExit == 0);
+  return station.log();
+}
+
+// The station's OUT holds every one of the daemon's `rings`, some of them backfilled, and
+// equals `pipescan process` of the recording.
+void requireCompleteByBackfill(const pipescan::testing::TempDir& dir, const std::string& log,
+                               int rings) {
+  INFO(log);
+  CHECK(log.find("the daemon's source ended; " + std::to_string(rings) + " rings (") !=
+        std::string::npos);
+  CHECK(log.find("0 lost on the tether") != std::string::npos);
+  CHECK(numberAfter(log, "dropped by the daemon, ") >= 10);  // backfilled rings
+  CHECK(log.find("rings are missing") == std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir / "OUT" / ".pipescan-journal.mcap"));
+  requireSameOutAsRecording(dir, dir / "OUT");
+}
+
 }  // namespace
 
 TEST_CASE("Ctrl-C or SIGTERM at the station mid-run finishes OUT, map included, and exits 0") {
@@ -162,59 +209,25 @@ TEST_CASE("Ctrl-C or SIGTERM at the station mid-run finishes OUT, map included, 
 TEST_CASE(
     "After a 5 s tether outage the station backfills every ring and OUT equals the recording") {
   pipescan::testing::TempDir dir("station-outage");
-  const auto config = finiteDaemonConfig(dir, 240, 6, true);
-  ChildProcess station(builtProgram("src/app/pipescan"),
-                       {"station", "--connect", "ipc://" + (dir / "tether").string(), "--backfill",
-                        "ipc://" + (dir / "backfill").string(), "--out", (dir / "OUT").string(),
-                        "--snapshot-s", "1"},
-                       {}, dir / "station.log");
   // The daemon measures at once (the rings before the station's subscription is live are
   // backfilled too), and nothing reaches the tether from 1 s to 6 s after it starts; its 240
   // frame sets at 30 fps last 8 s.
-  ChildProcess daemon(builtProgram("src/daemon/pipescand"),
-                      {"--config", config.string(), "--set", "service.start_scanning=true"},
-                      {{"PIPESCAN_FAULT_TETHER_OUTAGE", "1@5"}}, dir / "daemon.log");
-  const auto daemonExit = daemon.wait(180s);
-  const auto stationExit = station.wait(60s);
-  INFO(daemon.log());
-  INFO(station.log());
-  REQUIRE(daemonExit == 0);
-  REQUIRE(stationExit == 0);
-  const std::string log = station.log();
-  CHECK(log.find("the daemon's source ended; 240 rings (") != std::string::npos);
-  CHECK(log.find("0 lost on the tether") != std::string::npos);
-  CHECK(numberAfter(log, "dropped by the daemon, ") >= 10);  // backfilled rings
-  CHECK(log.find("rings are missing") == std::string::npos);
-  CHECK_FALSE(std::filesystem::exists(dir / "OUT" / ".pipescan-journal.mcap"));
-  requireSameOutAsRecording(dir, dir / "OUT");
+  const std::string log = runStationAndDaemon(
+      dir, finiteDaemonConfig(dir, 240, 6, true), {"--snapshot-s", "1"}, {},
+      {"--set", "service.start_scanning=true"}, {{"PIPESCAN_FAULT_TETHER_OUTAGE", "1@5"}});
+  requireCompleteByBackfill(dir, log, 240);
 }
 
 TEST_CASE("A station too slow for the stream falls behind, says so, and still completes OUT") {
   pipescan::testing::TempDir dir("station-slow");
-  const auto config = finiteDaemonConfig(dir, 60, 6, false);
   // The station takes 150 ms a message; the tether holds 4 for it, the daemon queues 4 more:
   // the daemon refuses the rest, and backfill brings them.
-  ChildProcess station(
-      builtProgram("src/app/pipescan"),
-      {"station", "--connect", "ipc://" + (dir / "tether").string(), "--start",
-       "ipc://" + (dir / "control").string(), "--backfill", "ipc://" + (dir / "backfill").string(),
-       "--out", (dir / "OUT").string(), "--receive-queue", "4"},
-      {{"PIPESCAN_FAULT_STATION_SLOW_MS", "150"}}, dir / "station.log");
-  ChildProcess daemon(builtProgram("src/daemon/pipescand"),
-                      {"--config", config.string(), "--set", "tether.send_hwm=4"}, {},
-                      dir / "daemon.log");
-  const auto daemonExit = daemon.wait(180s);
-  const auto stationExit = station.wait(90s);
-  INFO(daemon.log());
-  INFO(station.log());
-  REQUIRE(daemonExit == 0);
-  REQUIRE(stationExit == 0);
-  const std::string log = station.log();
-  CHECK(log.find("the daemon's source ended; 60 rings (") != std::string::npos);
+  const std::string log = runStationAndDaemon(
+      dir, finiteDaemonConfig(dir, 60, 6, false),
+      {"--start", "ipc://" + (dir / "control").string(), "--receive-queue", "4"},
+      {{"PIPESCAN_FAULT_STATION_SLOW_MS", "150"}}, {"--set", "tether.send_hwm=4"}, {});
   CHECK(log.find("behind by") != std::string::npos);
-  CHECK(numberAfter(log, "dropped by the daemon, ") >= 10);  // backfilled rings
-  CHECK(log.find("rings are missing") == std::string::npos);
-  requireSameOutAsRecording(dir, dir / "OUT");
+  requireCompleteByBackfill(dir, log, 60);
 }
 
 TEST_CASE(
