@@ -93,7 +93,8 @@ void CaptureLoop::run() {
       frames_[*slot].captureNs = startNs;
       if (realTime) {
         queueOrDrop(*slot);
-      } else {
+      } else if (!output_.push(*slot)) {
+        heartbeat_.setWaiting(0);  // blocked on stereo, which is the one to blame if it lasts
         while (!output_.push(*slot)) std::this_thread::sleep_for(kFullQueueRetry);
       }
     }

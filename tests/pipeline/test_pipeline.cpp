@@ -1,7 +1,11 @@
 #include <catch2/catch.hpp>
 
+#include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <mutex>
+#include <optional>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -9,7 +13,9 @@
 
 #include "pipescan/pipeline/pipeline.h"
 #include "pipescan/pipeline/sim_source.h"
+#include "pipescan/pipeline/stage_table.h"
 #include "pipescan/profile/scan_core.h"
+#include "pipescan/service/stage_supervisor.h"
 #include "pipescan/sim/scenario.h"
 #include "pipescan/sim/simulator.h"
 
@@ -132,7 +138,7 @@ TEST_CASE("A lagging stage makes capture drop by the policy, counted, never bloc
   options.pipeline.framePool = 8;
   options.pipeline.drop = policy;
   options.itemHook = slowStage;
-  options.itemHookContext = const_cast<char*>("fusion");
+  options.itemHookContext = const_cast<char*>(pipeline::stageName(pipeline::StageId::Fusion));
   pipeline::Pipeline pipe(source, sink, options);
   const auto started = std::chrono::steady_clock::now();
   pipe.start();
@@ -199,4 +205,75 @@ TEST_CASE("Rendering ahead on several threads delivers the simulator's frames in
     CHECK(cv::norm(delivered.rgb, expected.rgb, cv::NORM_INF) == 0.0);
   }
   CHECK(source.next(delivered, std::chrono::milliseconds(10)) == pipeline::SourceStatus::End);
+}
+
+namespace {
+
+// Holds the fusion stage at its first item until released: a hung stage.
+struct HungFusion {
+  std::mutex mutex;
+  std::condition_variable released;
+  bool release = false;
+  std::atomic<bool> hung{false};
+};
+
+void hangFusion(const char* stage, void* context) {
+  if (std::string_view(stage) != pipeline::stageName(pipeline::StageId::Fusion)) return;
+  auto& hang = *static_cast<HungFusion*>(context);
+  std::unique_lock lock(hang.mutex);
+  hang.hung = true;
+  hang.released.wait(lock, [&] { return hang.release; });
+}
+
+}  // namespace
+
+TEST_CASE("The supervisor blames only the hung stage, not the stages queued behind it") {
+  // Each stage beats its own heartbeat: with fusion hung on an item, stereo waits for fusion's
+  // plane and capture (a recording: not real-time) for room in stereo's queue, and both say
+  // that nothing waits for them, so the watchdog's message names fusion alone.
+  constexpr std::int64_t kFrames = 30;
+  pipeline::SimFrameSource source(smallScenario(kFrames),
+                                  {.paced = false, .frames = kFrames, .prerender = 4});
+  CollectingSink sink;
+  pipeline::PipelineOptions options;
+  options.scan.rayCount = 1000;
+  options.pipeline.queueDepth = 2;
+  options.pipeline.framePool = 8;
+  HungFusion hang;
+  options.itemHook = hangFusion;
+  options.itemHookContext = &hang;
+  pipeline::Pipeline pipe(source, sink, options);
+  service::StageSupervisor supervisor({std::chrono::seconds(1)});
+  for (const auto& stage : pipeline::kStages) {
+    supervisor.watchStage(stage.name, pipe.heartbeat(stage.id));
+  }
+  pipe.start();
+
+  std::optional<service::SupervisorVerdict> stalled;
+  const auto giveUp = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (!stalled && std::chrono::steady_clock::now() < giveUp) {
+    service::SupervisorVerdict verdict = supervisor.check(std::chrono::steady_clock::now());
+    if (!verdict.healthy()) stalled = std::move(verdict);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  CHECK(hang.hung);
+  const service::StageProgress fusion = pipe.heartbeat(pipeline::StageId::Fusion).read();
+  const service::StageProgress stereo = pipe.heartbeat(pipeline::StageId::Stereo).read();
+  const service::StageProgress capture = pipe.heartbeat(pipeline::StageId::Capture).read();
+  {
+    const std::lock_guard lock(hang.mutex);
+    hang.release = true;
+  }
+  hang.released.notify_all();
+  pipe.join();
+
+  REQUIRE(stalled);
+  REQUIRE(stalled->stalled.size() == 1);
+  CHECK(stalled->stalled[0].stage == pipeline::stageName(pipeline::StageId::Fusion));
+  CHECK(fusion.processed == 0);
+  CHECK(fusion.waiting >= 1);  // the item in hand, and those queued behind it
+  CHECK(stereo.waiting == 0);
+  CHECK(capture.waiting == 0);
+  // Released, it measures everything: nothing was dropped for the hang.
+  CHECK(sink.rings.size() == static_cast<std::size_t>(kFrames));
 }
