@@ -20,6 +20,7 @@
 #include "pipescan/pipeline/pipeline.h"
 #include "pipescan/pipeline/replay_source.h"
 #include "pipescan/pipeline/sim_source.h"
+#include "pipescan/pipeline/stage_table.h"
 #include "pipescan/pipeline/tether_sink.h"
 #include "pipescan/record/recorder.h"
 #include "pipescan/service/service_notifier.h"
@@ -189,7 +190,7 @@ std::string statusLine(const wire::DaemonStatus& status) {
   char text[200];
   double fps = 0.0;
   for (const auto& stage : status.stages) {
-    if (stage.name == "fusion") fps = stage.fps;
+    if (stage.name == pipeline::stageName(pipeline::StageId::Fusion)) fps = stage.fps;
   }
   std::uint64_t drops = status.publishDropped;
   for (const auto& stage : status.stages) drops += stage.dropped;
@@ -294,7 +295,7 @@ int runDaemon(const config::DaemonConfig& config) {
   // Raw frame sets only go to the recorder.
   options.rawEveryNth = config.recorder.enabled ? config.recorder.rawEveryNth : 0;
   if (injector.armFromEnvironment(std::chrono::steady_clock::now())) {
-    injector.validateStage({"capture", "stereo", "fusion", "publish"});
+    injector.validateStage(pipeline::stageNames());
     log(std::string("fault injection armed: ") + service::StallInjector::kEnvironmentVariable);
     options.itemHook = stallHook;
     options.itemHookContext = &injector;
@@ -315,11 +316,10 @@ int runDaemon(const config::DaemonConfig& config) {
   service::StageSupervisor supervisor(
       {.stallTimeout = std::chrono::nanoseconds(
            static_cast<std::int64_t>(config.service.stallTimeoutS * 1e9))});
-  std::vector<service::StageHeartbeat*> heartbeats;
-  for (const char* name : {"capture", "stereo", "fusion", "publish"}) {
-    heartbeats.push_back(&supervisor.registerStage(name));
+  // Each stage beats its own heartbeat; the supervisor reads them where they are.
+  for (const pipeline::StageInfo& stage : pipeline::kStages) {
+    supervisor.watchStage(stage.name, pipe.heartbeat(stage.id));
   }
-  std::vector<std::uint64_t> lastProcessed(heartbeats.size(), 0);
 
   for (const auto& [name, placement] : pipe.threadTable()) {
     log("thread " + name + ": " + placement);
@@ -344,18 +344,7 @@ int runDaemon(const config::DaemonConfig& config) {
     if (signal) break;
     recorderLog.poll();
 
-    // The watchdog: fed from the pipeline's counters, petted only while every stage moves.
-    const pipeline::PipelineSnapshot snapshot = pipe.snapshot();
-    for (std::size_t i = 0; i < heartbeats.size() && i < snapshot.stages.size(); ++i) {
-      const auto& stage = snapshot.stages[i];
-      if (stage.processed > lastProcessed[i]) {
-        heartbeats[i]->processed(stage.processed - lastProcessed[i]);
-        lastProcessed[i] = stage.processed;
-      }
-      heartbeats[i]->setWaiting(
-          stage.workWaiting ? static_cast<std::uint32_t>(std::max<std::size_t>(stage.queueDepth, 1))
-                            : 0);
-    }
+    // The watchdog: petted only while every stage with work waiting moves (its heartbeat).
     const auto now = std::chrono::steady_clock::now();
     const service::SupervisorVerdict verdict = supervisor.check(now);
     if (verdict.healthy()) {

@@ -248,7 +248,6 @@ PipelineSnapshot Pipeline::snapshot() const {
       stage.queueDepth = input->size();
       stage.queueCapacity = input->capacity();
     }
-    stage.workWaiting = stage.waiting > 0;
   }
   snapshot.measuring = wiring.capture.measuring();
   snapshot.sourceEnded = wiring.capture.sourceEnded();

@@ -18,7 +18,6 @@ struct StageSnapshot : service::StageProgress {
   std::string_view name;       ///< kStages' name (static storage).
   std::size_t queueDepth = 0;  ///< Items waiting in the stage's input queue (capture: none).
   std::size_t queueCapacity = 0;
-  bool workWaiting = false;  ///< waiting > 0: work is waiting for the stage.
 };
 
 /// The stage's counters for a status message (wire message StageCounters): the totals of `now`,
