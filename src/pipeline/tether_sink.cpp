@@ -9,6 +9,7 @@
 
 #include "pipescan/wire/protocol.h"
 #include "pipescan/wire/schema.h"
+#include "pipescan/wire/wire_error.h"
 
 namespace pipescan::pipeline {
 
@@ -73,7 +74,18 @@ void TetherSink::publishRing(const profile::RingScan& ring, const RingTiming& ti
   meta.sequence = ringsPublished_;
   meta.publishTimeNs = monotonicNs();
   meta.sessionId = options_.sessionId;
-  const std::string& payload = encoder_.encode(ring, meta);
+  const std::string* encoded = nullptr;
+  try {
+    encoded = &encoder_.encode(ring, meta);
+  } catch (const wire::WireError& error) {
+    // A ring the wire cannot carry (a broken odometry's distance, say: RingEncoder::encode's
+    // preconditions) is counted and dropped, and the publish thread goes on; status says so.
+    const std::lock_guard lock(mutex_);
+    ++ringsNotEncoded_;
+    lastEncodeError_ = error.what();
+    return;
+  }
+  const std::string& payload = *encoded;
   if (publisher_ && tetherUp(meta.publishTimeNs)) publisher_->publish(wire::kRingTopic, payload);
   if (recorder_) {
     recorder_->write(ringChannel_, unixNs(), static_cast<std::uint64_t>(meta.publishTimeNs),
@@ -168,24 +180,11 @@ void TetherSink::buildAndSendStatus() {
     const PipelineSnapshot snapshot = pipeline_->snapshot();
     status.source = snapshot.sourceDescription;
     status.framesCaptured = snapshot.framesCaptured;
-    lastProcessed_.resize(snapshot.stages.size(), 0);
-    lastBusyNs_.resize(snapshot.stages.size(), 0);
+    lastStages_.resize(snapshot.stages.size());
     for (std::size_t i = 0; i < snapshot.stages.size(); ++i) {
-      const StageSnapshot& stage = snapshot.stages[i];
-      wire::StageStatus out;
-      out.name = stage.name;
-      out.fps = static_cast<double>(stage.processed - lastProcessed_[i]) / period;
-      out.busyPct = 100.0 * static_cast<double>(stage.busyNs - lastBusyNs_[i]) * 1e-9 / period;
-      out.queueDepth = static_cast<std::uint32_t>(stage.queueDepth);
-      out.queueCapacity = static_cast<std::uint32_t>(stage.queueCapacity);
-      out.processed = stage.processed;
-      out.dropped = stage.dropped;
-      out.lastProgressAgeS = stage.lastProgressNs > 0
-                                 ? static_cast<double>(status.timeNs - stage.lastProgressNs) * 1e-9
-                                 : 0.0;
-      lastProcessed_[i] = stage.processed;
-      lastBusyNs_[i] = stage.busyNs;
-      status.stages.push_back(std::move(out));
+      status.stages.push_back(
+          toWireStatus(snapshot.stages[i], lastStages_[i], period, status.timeNs));
+      lastStages_[i] = snapshot.stages[i];
     }
     if (snapshot.laserPlane) {
       status.laserPlane.known = true;
@@ -215,6 +214,11 @@ void TetherSink::buildAndSendStatus() {
     status.ovalityPct = ovalityPct_;
     status.marks = markCount_;
     if (!healthProblem_.empty()) problems.insert(problems.begin(), healthProblem_);
+    if (ringsNotEncoded_ > 0) {
+      problems.push_back(
+          "tether: " + std::to_string(ringsNotEncoded_) +
+          " rings could not be encoded and were dropped, the last: " + lastEncodeError_);
+    }
   }
   status.health = "ok";
   if (!problems.empty()) {
@@ -271,6 +275,11 @@ void TetherSink::resetLatencies() {
 bool TetherSink::finished() const {
   const std::lock_guard lock(mutex_);
   return finished_;
+}
+
+std::uint64_t TetherSink::ringsNotEncoded() const {
+  const std::lock_guard lock(mutex_);
+  return ringsNotEncoded_;
 }
 
 }  // namespace pipescan::pipeline

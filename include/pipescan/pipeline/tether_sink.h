@@ -81,6 +81,9 @@ class TetherSink final : public RingSink {
   /// the ring with a whole-image search).
   void resetLatencies();
   bool finished() const;
+  /// Any thread: rings dropped because the wire could not carry them (RingEncoder::encode
+  /// refused them); named in status's health while not 0.
+  std::uint64_t ringsNotEncoded() const;
 
  private:
   void buildAndSendStatus();
@@ -102,8 +105,7 @@ class TetherSink final : public RingSink {
   std::uint64_t statusSequence_ = 0;
   std::chrono::steady_clock::time_point nextStatus_{};
   std::chrono::steady_clock::time_point lastStatusTime_{};
-  std::vector<std::uint64_t> lastProcessed_;
-  std::vector<std::int64_t> lastBusyNs_;
+  std::vector<StageSnapshot> lastStages_;  // at the last status, for the rates
 
   mutable std::mutex mutex_;  // guards what other threads read or write below
   double distanceMm_ = 0.0;
@@ -113,6 +115,8 @@ class TetherSink final : public RingSink {
   std::string healthProblem_;
   std::deque<wire::PositionMark> marks_;
   std::uint64_t markCount_ = 0;
+  std::uint64_t ringsNotEncoded_ = 0;
+  std::string lastEncodeError_;
   wire::DaemonStatus latest_;
   LatencyHistogram latency_;
   bool finished_ = false;
