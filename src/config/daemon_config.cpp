@@ -157,6 +157,29 @@ void readService(TableReader table, ServiceConfig& service) {
   table.finish();
 }
 
+// A level by name into `out` (kept when absent); the error lists the valid names.
+void readLevel(TableReader& table, std::string_view key, std::optional<log::Level>& out) {
+  std::vector<std::string> names;
+  for (const log::Level level : log::kLevels) names.emplace_back(log::levelName(level));
+  const std::size_t absent = names.size();
+  const std::size_t index = table.readChoice(key, names, absent);
+  if (index != absent) out = log::kLevels[index];
+}
+
+void readLog(TableReader table, LogConfig& config) {
+  std::optional<log::Level> level;
+  readLevel(table, "level", level);
+  config.level = level.value_or(config.level);
+  // One key per category: an unknown name is refused by finish() with the closest one.
+  TableReader categories = table.table("categories");
+  for (const log::Category category : log::kCategories) {
+    readLevel(categories, log::categoryName(category),
+              config.categories[static_cast<std::size_t>(category)]);
+  }
+  categories.finish();
+  table.finish();
+}
+
 void readDocument(TableReader document, DaemonConfig& config) {
   readSource(document.table("source"), config);
   readCameras(document.table("cameras"), config.cameras);
@@ -168,6 +191,7 @@ void readDocument(TableReader document, DaemonConfig& config) {
   readTether(document.table("tether"), config.tether);
   readRecorder(document.table("recorder"), config.recorder);
   readService(document.table("service"), config.service);
+  readLog(document.table("log"), config.log);
   document.finish();
 }
 

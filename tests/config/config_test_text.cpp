@@ -144,6 +144,18 @@ min_free_mb = 0
 [service]
 stall_timeout_s = 0.5
 start_scanning = false
+
+[log]
+level = "warning"
+
+[log.categories]
+daemon = "debug"
+record = "notice"
+config = "error"
+service = "info"
+tether = "debug"
+pipeline = "warning"
+hardware = "notice"
 )toml";
 
 DaemonConfig parseTestConfig(const std::string& text, const std::vector<std::string>& overrides) {

@@ -28,6 +28,28 @@ TEST_CASE("an unknown key names the full key and the closest known one", "[confi
         "test.toml:3:1: unknown key 'recorder_dir' (did you mean 'recorder'?)");
 }
 
+TEST_CASE("a bad log level names the key, the valid levels and the value", "[config]") {
+  CHECK(configError("[log]\nlevel = \"verbose\"\n") ==
+        "test.toml:2:9: log.level must be one of \"error\", \"warning\", \"notice\", \"info\", "
+        "\"debug\", got \"verbose\"");
+  CHECK(configError("[log.categories]\ntether = \"DEBUG\"\n") ==
+        "test.toml:2:10: log.categories.tether must be one of \"error\", \"warning\", \"notice\", "
+        "\"info\", \"debug\", got \"DEBUG\"");
+  CHECK(configError("[log]\nlevel = 7\n") ==
+        "test.toml:2:9: log.level must be one of \"error\", \"warning\", \"notice\", \"info\", "
+        "\"debug\", got 7");
+  CHECK(configError("", {"log.categories.record=\"loud\""}) ==
+        "--set log.categories.record=\"loud\": log.categories.record must be one of \"error\", "
+        "\"warning\", \"notice\", \"info\", \"debug\", got \"loud\"");
+}
+
+TEST_CASE("an unknown log category is named with the closest one", "[config]") {
+  CHECK(configError("[log.categories]\ntethr = \"debug\"\n") ==
+        "test.toml:2:1: unknown key 'log.categories.tethr' (did you mean 'tether'?)");
+  CHECK(configError("[log]\ncategory = \"debug\"\n") ==
+        "test.toml:2:1: unknown key 'log.category' (did you mean 'categories'?)");
+}
+
 TEST_CASE("an unknown table is named as a table", "[config]") {
   CHECK(configError("[pipelin]\nqueue_depth = 4\n") ==
         "test.toml:1:2: unknown table 'pipelin' (did you mean 'pipeline'?)");

@@ -147,6 +147,34 @@ TEST_CASE("every key is read into its member", "[config]") {
 
   CHECK(c.service.stallTimeoutS == 0.5);
   CHECK_FALSE(c.service.startScanning);
+
+  using log::Category;
+  using log::Level;
+  CHECK(c.log.level == Level::Warning);
+  CHECK(c.log.levelOf(Category::Daemon) == Level::Debug);
+  CHECK(c.log.levelOf(Category::Record) == Level::Notice);
+  CHECK(c.log.levelOf(Category::Config) == Level::Error);
+  CHECK(c.log.levelOf(Category::Service) == Level::Info);
+  CHECK(c.log.levelOf(Category::Tether) == Level::Debug);
+  CHECK(c.log.levelOf(Category::Pipeline) == Level::Warning);
+  CHECK(c.log.levelOf(Category::Hardware) == Level::Notice);
+}
+
+TEST_CASE("log categories not named follow log.level", "[config]") {
+  const DaemonConfig defaults = parseTestConfig("");
+  for (const log::Category category : log::kCategories) {
+    CHECK(defaults.log.levelOf(category) == log::Level::Info);
+  }
+  const DaemonConfig config =
+      parseTestConfig("[log]\nlevel = \"notice\"\n[log.categories]\ntether = \"debug\"\n");
+  CHECK(config.log.levelOf(log::Category::Tether) == log::Level::Debug);
+  CHECK(config.log.levelOf(log::Category::Record) == log::Level::Notice);
+  CHECK(config.log.levelOf(log::Category::Daemon) == log::Level::Notice);
+  // The command line's shorthands are overrides of the same keys.
+  const DaemonConfig overridden = parseTestConfig(
+      "[log]\nlevel = \"error\"\n", {"log.level=\"debug\"", "log.categories.hardware=\"warning\""});
+  CHECK(overridden.log.levelOf(log::Category::Daemon) == log::Level::Debug);
+  CHECK(overridden.log.levelOf(log::Category::Hardware) == log::Level::Warning);
 }
 
 TEST_CASE("the every-key document really sets every key the parser knows", "[config]") {

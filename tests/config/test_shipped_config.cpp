@@ -57,12 +57,15 @@ TEST_CASE("the simulated demo's config loads: paced defects_300 on localhost", "
 }
 
 // Keys as config/README.md writes them: one row per camera key (`cameras.<camera>.fps`) and
-// per thread key (`threads.<thread>.cpu`).
+// per thread key (`threads.<thread>.cpu`), one for all log categories
+// (`log.categories.<category>`).
 std::string documentedForm(const std::string& key) {
   static const std::regex camera(R"(^cameras\.(left|right|stereo|colour)\.)");
   static const std::regex thread(R"(^threads\.(capture|stereo|stereo_worker|fusion|publish)\.)");
-  return std::regex_replace(std::regex_replace(key, camera, "cameras.<camera>."), thread,
-                            "threads.<thread>.");
+  static const std::regex category(R"(^log\.categories\.[a-z]+$)");
+  return std::regex_replace(std::regex_replace(std::regex_replace(key, camera, "cameras.<camera>."),
+                                               thread, "threads.<thread>."),
+                            category, "log.categories.<category>");
 }
 
 TEST_CASE("config/README.md documents every key the parser knows", "[config]") {
@@ -74,6 +77,10 @@ TEST_CASE("config/README.md documents every key the parser knows", "[config]") {
   for (const std::string& key : daemonConfigKeys()) {
     INFO(key);
     CHECK(readme.find("`" + documentedForm(key) + "`") != std::string::npos);
+  }
+  for (const log::Category category : log::kCategories) {
+    INFO(log::categoryName(category));
+    CHECK(readme.find("`" + std::string(log::categoryName(category)) + "`") != std::string::npos);
   }
   for (const char* table : {"[cameras.left]", "[cameras.right]", "[cameras.stereo]",
                             "[cameras.colour]", "[threads.capture]", "[threads.stereo]",

@@ -1,11 +1,15 @@
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
+
+#include "pipescan/common/log.h"
 
 namespace pipescan::config {
 
@@ -173,6 +177,22 @@ struct ServiceConfig {
   bool operator==(const ServiceConfig&) const = default;
 };
 
+/// [log]: what the daemon logs (pipescan/common/log.h). Levels are "error" | "warning" |
+/// "notice" | "info" | "debug"; a category logs its level and everything more severe.
+struct LogConfig {
+  log::Level level = log::kDefaultLevel;  ///< level: of every category not named below.
+  /// [log.categories] CATEGORY = LEVEL: one category's level ("tether" = "debug"), indexed by
+  /// log::Category; unset ones follow `level`.
+  std::array<std::optional<log::Level>, log::kCategoryCount> categories{};
+
+  /// The level `category` logs at: its own, else `level`.
+  log::Level levelOf(log::Category category) const {
+    return categories[static_cast<std::size_t>(category)].value_or(level);
+  }
+
+  bool operator==(const LogConfig&) const = default;
+};
+
 struct DaemonConfig {
   std::filesystem::path file;           ///< The file it was read from (messages name it).
   SourceKind source = SourceKind::Sim;  ///< [source] kind
@@ -187,6 +207,7 @@ struct DaemonConfig {
   TetherConfig tether;
   RecorderConfig recorder;
   ServiceConfig service;
+  LogConfig log;
 
   bool operator==(const DaemonConfig&) const = default;
 };
