@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "pipescan/common/input_error.h"
+#include "pipescan/common/log.h"
 #include "pipescan/hardware/hardware_frame_source.h"
 #include "pipescan/io/rig_file.h"
 #include "pipescan/pipeline/monotonic_clock.h"
@@ -39,11 +40,6 @@ namespace pipescan::daemon {
 namespace {
 
 using pipeline::monotonicNs;
-
-void log(const std::string& line) {
-  std::fprintf(stderr, "pipescand: %s\n", line.c_str());
-  std::fflush(stderr);
-}
 
 std::unique_ptr<pipeline::FrameSource> makeSource(const config::DaemonConfig& config) {
   switch (config.source) {
@@ -108,7 +104,7 @@ void armTetherOutage(pipeline::TetherSinkOptions& options) {
   options.tetherOutageStartNs = options.startNs + static_cast<std::int64_t>(startS * 1e9);
   options.tetherOutageEndNs =
       options.tetherOutageStartNs + static_cast<std::int64_t>(durationS * 1e9);
-  log("fault injection armed: " + std::string(kOutageVariable) + "=" + text);
+  PIPESCAN_LOG(Service, Notice, "fault injection armed: %s=%s", kOutageVariable, text.c_str());
 }
 
 // After a finite source (sim, replay) ends, stations may still be fetching the rings they
@@ -126,7 +122,7 @@ void lingerForBackfill(const tether::BackfillServer& backfill, pipeline::TetherS
     const auto quietSince = std::max(ended, backfill.lastRequest());
     if (now - quietSince >= kBackfillQuiet || now - ended >= kBackfillLinger) break;
     if (!said && backfill.lastRequest() > ended) {
-      log("backfill: a station is still fetching rings; waiting for it");
+      PIPESCAN_LOG(Tether, Info, "backfill: a station is still fetching rings; waiting for it");
       said = true;
     }
     if (control) {
@@ -176,12 +172,16 @@ std::string controlReply(const std::string& bytes, pipeline::Pipeline& pipe,
           reply.message = "status";
           break;
       }
-      log("control: " + wire::commandName(request.command) + ": " + reply.message);
+      PIPESCAN_LOG(Tether, Info, "control: %s: %s", wire::commandName(request.command).c_str(),
+                   reply.message.c_str());
     }
   } catch (const wire::WireError& error) {
     reply.ok = false;
     reply.message = std::string("request refused: ") + error.what();
   }
+  // A bad request is the station's problem, answered to it: logged for debugging only, so
+  // that a misbehaving peer cannot flood the journal.
+  if (!reply.ok) PIPESCAN_LOG(Tether, Debug, "control: refused: %s", reply.message.c_str());
   reply.status = sink.latestStatus();
   return wire::encodeControlReply(reply);
 }
@@ -210,24 +210,29 @@ class RecorderStateLog {
   explicit RecorderStateLog(const record::Recorder* recorder) : recorder_(recorder) {
     if (!recorder_) return;
     last_ = recorder_->state();
-    if (!last_.logging) log("recorder: stopped: " + last_.stoppedReason);
+    if (!last_.logging) logStopped(last_.stoppedReason);
   }
 
   void poll() {
     if (!recorder_) return;
     record::RecorderState now = recorder_->state();
     if (now.logging && !last_.logging) {
-      log("recorder: logging again into " + now.currentFile.string());
+      PIPESCAN_LOG(Record, Notice, "recorder: logging again into %s", now.currentFile.c_str());
     } else if (now.logging && now.currentFile != last_.currentFile) {
-      log("recorder: rotated into " + now.currentFile.string());
+      PIPESCAN_LOG(Record, Info, "recorder: rotated into %s", now.currentFile.c_str());
     } else if (!now.logging &&
                (last_.logging || wordsOf(now.stoppedReason) != wordsOf(last_.stoppedReason))) {
-      log("recorder: stopped: " + now.stoppedReason);
+      logStopped(now.stoppedReason);
     }
     last_ = std::move(now);
   }
 
  private:
+  // Measuring goes on without the recording: a warning, not an error.
+  static void logStopped(const std::string& reason) {
+    PIPESCAN_LOG(Record, Warning, "recorder: stopped: %s", reason.c_str());
+  }
+
   // A reason without its numbers: each retry while the disk is low restates the free bytes,
   // which is no new state.
   static std::string wordsOf(std::string reason) {
@@ -239,28 +244,44 @@ class RecorderStateLog {
   record::RecorderState last_;
 };
 
+// The config's levels, set before any thread starts; the levels themselves at debug, so that a
+// run's log says what it leaves out.
+void applyLogLevels(const config::LogConfig& levels) {
+  for (const log::Category category : log::kCategories) {
+    log::setLevel(category, levels.levelOf(category));
+  }
+  if (!log::enabled(log::Category::Daemon, log::Level::Debug)) return;
+  std::string described;
+  for (const log::Category category : log::kCategories) {
+    described += (described.empty() ? "" : " ") + std::string(log::categoryName(category)) + "=" +
+                 std::string(log::levelName(levels.levelOf(category)));
+  }
+  PIPESCAN_LOG(Daemon, Debug, "log levels: %s", described.c_str());
+}
+
 }  // namespace
 
 int runDaemon(const config::DaemonConfig& config) {
+  applyLogLevels(config.log);
   service::ShutdownSignals signals;  // before any thread starts
   service::ServiceNotifier notifier;
   const std::int64_t startNs = monotonicNs();
-  log("config " + config.file.string());
-  log(notifier.describe());
+  PIPESCAN_LOG(Config, Info, "config %s", config.file.c_str());
+  PIPESCAN_LOG(Service, Info, "%s", notifier.describe().c_str());
 
   std::unique_ptr<pipeline::FrameSource> source = makeSource(config);
-  log("source: " + source->description());
+  PIPESCAN_LOG(Daemon, Info, "source: %s", source->description().c_str());
 
   std::unique_ptr<tether::Publisher> publisher;
   if (!config.tether.endpoint.empty()) {
     publisher = std::make_unique<tether::Publisher>(config.tether.endpoint,
                                                     config.tether.sendHighWaterMark);
-    log("tether: publishing on " + publisher->boundEndpoint());
+    PIPESCAN_LOG(Tether, Info, "tether: publishing on %s", publisher->boundEndpoint().c_str());
   }
   std::unique_ptr<record::Recorder> recorder;
   if (config.recorder.enabled) {
     recorder = std::make_unique<record::Recorder>(recorderOptions(config));
-    log("recorder: logging into " + config.recorder.directory);
+    PIPESCAN_LOG(Record, Info, "recorder: logging into %s", config.recorder.directory.c_str());
   }
 
   std::random_device entropy;
@@ -280,9 +301,11 @@ int runDaemon(const config::DaemonConfig& config) {
           .endpoint = config.tether.backfillEndpoint,
           .recordingDirectory = config.recorder.directory,
           .since = std::filesystem::file_time_type::clock::now() - std::chrono::seconds(1)});
-      log("backfill: answering on " + backfill->boundEndpoint() + " from the recording");
+      PIPESCAN_LOG(Tether, Info, "backfill: answering on %s from the recording",
+                   backfill->boundEndpoint().c_str());
     } else {
-      log("backfill: off (it serves the recording, and the recorder is disabled)");
+      PIPESCAN_LOG(Tether, Notice,
+                   "backfill: off (it serves the recording, and the recorder is disabled)");
     }
   }
 
@@ -296,7 +319,8 @@ int runDaemon(const config::DaemonConfig& config) {
   options.rawEveryNth = config.recorder.enabled ? config.recorder.rawEveryNth : 0;
   if (injector.armFromEnvironment(std::chrono::steady_clock::now())) {
     injector.validateStage(pipeline::stageNames());
-    log(std::string("fault injection armed: ") + service::StallInjector::kEnvironmentVariable);
+    PIPESCAN_LOG(Service, Notice, "fault injection armed: %s",
+                 service::StallInjector::kEnvironmentVariable);
     options.itemHook = stallHook;
     options.itemHookContext = &injector;
   }
@@ -310,7 +334,7 @@ int runDaemon(const config::DaemonConfig& config) {
     control = std::make_unique<tether::ControlServer>(
         config.tether.controlEndpoint,
         [&](const std::string& request) { return controlReply(request, pipe, sink, measuring); });
-    log("control: answering on " + control->boundEndpoint());
+    PIPESCAN_LOG(Tether, Info, "control: answering on %s", control->boundEndpoint().c_str());
   }
 
   service::StageSupervisor supervisor(
@@ -322,11 +346,13 @@ int runDaemon(const config::DaemonConfig& config) {
   }
 
   for (const auto& [name, placement] : pipe.threadTable()) {
-    log("thread " + name + ": " + placement);
+    PIPESCAN_LOG(Pipeline, Info, "thread %s: %s", name.c_str(), placement.c_str());
   }
-  for (const auto& warning : pipe.start()) log("warning: " + warning);
+  for (const auto& warning : pipe.start()) {
+    PIPESCAN_LOG(Pipeline, Warning, "%s", warning.c_str());
+  }
   notifier.ready();
-  log("ready");
+  PIPESCAN_LOG(Daemon, Info, "ready");
 
   const auto petInterval = notifier.watchdogPetInterval();
   auto nextPet = std::chrono::steady_clock::now();
@@ -348,28 +374,33 @@ int runDaemon(const config::DaemonConfig& config) {
     const auto now = std::chrono::steady_clock::now();
     const service::SupervisorVerdict verdict = supervisor.check(now);
     if (verdict.healthy()) {
-      if (!wasHealthy) log("pipeline healthy again");
+      if (!wasHealthy) PIPESCAN_LOG(Service, Notice, "pipeline healthy again");
       sink.setHealthProblem("");
       if (petInterval && now >= nextPet) {
         notifier.watchdog();
         nextPet = now + *petInterval;
       }
     } else {
-      if (wasHealthy) log("watchdog withheld: " + verdict.describe());
+      if (wasHealthy) {
+        PIPESCAN_LOG(Service, Warning, "watchdog withheld: %s", verdict.describe().c_str());
+      }
       sink.setHealthProblem(verdict.describe());
       notifier.status("STALLED: " + verdict.describe());
     }
     wasHealthy = verdict.healthy();
     if (now >= nextStatusLine && verdict.healthy()) {
-      notifier.status(statusLine(sink.latestStatus()));
+      const std::string line = statusLine(sink.latestStatus());
+      notifier.status(line);
+      PIPESCAN_LOG(Service, Debug, "status: %s", line.c_str());
       nextStatusLine = now + std::chrono::seconds(1);
     }
   }
 
   if (signal) {
-    log(std::string("received ") + (*signal == SIGTERM ? "SIGTERM" : "SIGINT") + ": stopping");
+    PIPESCAN_LOG(Daemon, Notice, "received %s: stopping",
+                 *signal == SIGTERM ? "SIGTERM" : "SIGINT");
   } else {
-    log("source ended: stopping");
+    PIPESCAN_LOG(Daemon, Notice, "source ended: stopping");
   }
   notifier.stopping();
   injector.release();
@@ -388,19 +419,24 @@ int runDaemon(const config::DaemonConfig& config) {
       static_cast<unsigned long long>(status.framesCaptured),
       static_cast<unsigned long long>(status.ringsPublished),
       static_cast<unsigned long long>(drops), status.distanceMm);
-  log(summary);
+  PIPESCAN_LOG(Daemon, Info, "%s", summary);
   if (recorder) {
     const record::RecorderState state = recorder->state();
-    log("recorder: " + std::to_string(state.messagesWritten) + " messages, " +
-        std::to_string(state.filesWritten) + " files in " + config.recorder.directory);
+    PIPESCAN_LOG(Record, Info, "recorder: %llu messages, %llu files in %s",
+                 static_cast<unsigned long long>(state.messagesWritten),
+                 static_cast<unsigned long long>(state.filesWritten),
+                 config.recorder.directory.c_str());
   }
   if (backfill && !signal) lingerForBackfill(*backfill, sink, control.get(), signals);
   if (backfill) {
     const tether::BackfillCounters served = backfill->counters();
     if (served.requests > 0) {
-      log("backfill: " + std::to_string(served.ringsServed) + " rings served in " +
-          std::to_string(served.requests) + " requests, " + std::to_string(served.ringsMissing) +
-          " asked for but not in the recording");
+      PIPESCAN_LOG(Tether, Info,
+                   "backfill: %llu rings served in %llu requests, %llu asked for but not in the "
+                   "recording",
+                   static_cast<unsigned long long>(served.ringsServed),
+                   static_cast<unsigned long long>(served.requests),
+                   static_cast<unsigned long long>(served.ringsMissing));
     }
   }
   return 0;

@@ -4,5 +4,6 @@ list(APPEND PIPESCAN_MODULE_TESTS
   ${CMAKE_CURRENT_LIST_DIR}/../wire/wire_test_data.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_daemon.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_daemon_inputs.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/test_daemon_log.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_station.cpp
 )
