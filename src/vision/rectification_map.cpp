@@ -12,6 +12,8 @@ RectificationMap::RectificationMap(const geometry::CameraModel& camera,
       side_(side),
       step_(gridStepPx < 1 ? 1 : gridStepPx),
       inverseStep_(1.0f / static_cast<float>(step_)),
+      lastColumnPx_(static_cast<float>(camera.widthPx - 1)),
+      lastRowPx_(static_cast<float>(camera.heightPx - 1)),
       // One node beyond the last pixel on each axis so every pixel has four neighbours.
       columns_((camera.widthPx - 1) / step_ + 2),
       rows_((camera.heightPx - 1) / step_ + 2),

@@ -376,13 +376,11 @@ TEST_CASE("no pixel that the table accepts is extrapolated, even past the last c
 }
 
 TEST_CASE("a pixel just past the last column or row is refused, as CameraModel::contains says",
-          "[vision][rectification][!shouldfail]") {
+          "[vision][rectification]") {
   // The header promises false outside the image, and CameraModel::contains (pixel centres at
-  // integers) ends the image at x = width - 1, y = height - 1. rectify() accepts up to its last
-  // table node instead: x < width with the 2-px grid, and up to step - 1 px further with steps
-  // that do not divide width - 1 (x < 1281 at step 3). Harmless for the stripe points (the ray
-  // caster samples inside the image only), but not what the header says: [!shouldfail] until
-  // rectify() checks the image bounds themselves, then this tag goes.
+  // integers) ends the image at x = width - 1, y = height - 1. The table's last node lies beyond
+  // that (x = width with the 2-px grid, up to step - 1 px further with steps that do not divide
+  // width - 1: x = 1281 at step 3), which rectify() must not take for the image's edge.
   const Rig rig = pipescan::sim::makeRig("standard_300");
   const StereoRectification rectification(rig);
   const RectificationMap map(rig.left, rectification, StereoSide::Left);

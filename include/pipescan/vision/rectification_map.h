@@ -15,7 +15,10 @@ enum class StereoSide { Left, Right };
 /// Raw (distorted) pixel -> rectified pixel for one camera of the stereo pair, by bilinear
 /// interpolation in a table computed once with the exact model (undistortion by Newton, then the
 /// rectifying rotation). The map is smooth, so a 2-px grid reproduces the exact mapping to about
-/// 1e-3 px (tested) at a fraction of the cost; points are mapped one by one, never whole images.
+/// 1e-3 px near the image centre and within 0.01 px everywhere (worst on the 300 mm rig: ~0.009 px
+/// at the image corners, where the distortion bends fastest; tested against a bound derived from
+/// the interpolation error) at a fraction of the cost. Points are mapped one by one, never whole
+/// images.
 /// Immutable after construction; thread-safe.
 class RectificationMap {
  public:
@@ -23,14 +26,13 @@ class RectificationMap {
                    const geometry::StereoRectification& rectification, StereoSide side,
                    int gridStepPx = 2);
 
-  /// Rectified pixel of raw pixel `pixel`; false when `pixel` is outside the image.
+  /// Rectified pixel of raw pixel (xPx, yPx); false when it is outside the image, i.e. outside
+  /// 0..width-1 x 0..height-1 (pixel centres at integers, as CameraModel::contains), or NaN.
   bool rectify(float xPx, float yPx, Eigen::Vector2d& rectified) const {
+    // The image's bounds, not the table's: its last node lies up to one grid step beyond them.
+    if (!(xPx >= 0.0f && yPx >= 0.0f && xPx <= lastColumnPx_ && yPx <= lastRowPx_)) return false;
     const float gx = xPx * inverseStep_;
     const float gy = yPx * inverseStep_;
-    if (!(gx >= 0.0f && gy >= 0.0f && gx < static_cast<float>(columns_ - 1) &&
-          gy < static_cast<float>(rows_ - 1))) {
-      return false;
-    }
     const int ix = static_cast<int>(gx);
     const int iy = static_cast<int>(gy);
     const float fx = gx - static_cast<float>(ix);
@@ -55,6 +57,8 @@ class RectificationMap {
   StereoSide side_;
   int step_;
   float inverseStep_;
+  float lastColumnPx_;  // width - 1
+  float lastRowPx_;     // height - 1
   int columns_;
   int rows_;
   std::vector<Eigen::Vector2f> table_;  // rectified - raw, per grid node
