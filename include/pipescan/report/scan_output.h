@@ -64,8 +64,8 @@ class ScanOutput {
   ScanOutput& operator=(const ScanOutput&) = delete;
 
   /// Adds the ring of one frame (valid or not; one profiles.csv row per call, in call order).
-  /// Colour the ring first (map::RingColourizer) if a colour image was seen. Ignored after
-  /// finish(). Throws std::runtime_error naming the file on a write error.
+  /// The ring comes coloured from the scan core (profile::FusionStage) when a colour image was
+  /// seen. Ignored after finish(). Throws std::runtime_error naming the file on a write error.
   void addRing(const profile::RingScan& ring);
 
   /// Writes every file from the rings so far (a finished copy of the deviation map; the run
