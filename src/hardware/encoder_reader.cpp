@@ -4,6 +4,8 @@
 #include <cerrno>
 #include <cstring>
 
+#include "pipescan/common/log.h"
+
 namespace pipescan::hardware {
 
 namespace {
@@ -37,10 +39,17 @@ void EncoderReader::fault(const std::string& why) {
   chip_.reset();
   const std::int64_t delay = backoff_.failed(clock_.nowNs());
   std::lock_guard lock(mutex_);
-  if (!health_.faulted) ++health_.faults;  // one fault per outage, however many retries
+  const bool outageStarts = !health_.faulted;
+  if (outageStarts) ++health_.faults;  // one fault per outage, however many retries
   health_.faulted = true;
   health_.state =
       "reconnecting: " + why + " (next try in " + std::to_string(delay / 1'000'000'000) + " s)";
+  // Logged once per outage where it is detected; the retries (seconds apart) at debug only.
+  if (outageStarts) {
+    PIPESCAN_LOG(Hardware, Warning, "encoder: %s", health_.state.c_str());
+  } else {
+    PIPESCAN_LOG(Hardware, Debug, "encoder: %s", health_.state.c_str());
+  }
 }
 
 bool EncoderReader::open() {
@@ -65,11 +74,13 @@ bool EncoderReader::open() {
   std::lock_guard lock(mutex_);
   decoder_.reset(levels_[0] != 0, levels_[1] != 0);
   if (!everOpened_) track_.start(decoder_.counts());
-  if (health_.faulted) ++health_.reconnects;  // recovered from a fault (also a failed start)
+  const bool recovered = health_.faulted;
+  if (recovered) ++health_.reconnects;  // recovered from a fault (also a failed start)
   everOpened_ = true;
   health_.faulted = false;
   health_.state = "counting (" + chip_->name() + " lines " + std::to_string(config.lineA) + "," +
                   std::to_string(config.lineB) + ")";
+  if (recovered) PIPESCAN_LOG(Hardware, Notice, "encoder: %s again", health_.state.c_str());
   return true;
 }
 

@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "pipescan/common/input_error.h"
+#include "pipescan/common/log.h"
 
 namespace pipescan::hardware {
 
@@ -115,10 +116,17 @@ SourceStatus V4l2FrameSource::faultStatus(const std::string& why) {
   if (!faulted_) ++health_.faults;  // one fault per outage, however many retries
   faulted_ = true;
   lastFault_ = why;
+  const bool outageStarts = !health_.faulted;
   const std::int64_t delayNs = backoff_.failed(clock_.nowNs());
   health_.faulted = true;
   health_.state = "reconnecting: " + why + " (attempt " + std::to_string(backoff_.failures()) +
                   ", next in " + formatFps(static_cast<double>(delayNs) * 1e-9) + " s)";
+  // Logged once per outage where it is detected; the retries (seconds apart) at debug only.
+  if (outageStarts) {
+    PIPESCAN_LOG(Hardware, Warning, "cameras: %s", health_.state.c_str());
+  } else {
+    PIPESCAN_LOG(Hardware, Debug, "cameras: %s", health_.state.c_str());
+  }
   return SourceStatus::Fault;
 }
 
@@ -148,12 +156,14 @@ bool V4l2FrameSource::openAll() {
   for (std::size_t i = 0; i < devices_.size(); ++i) {
     pollFds_[i] = pollfd{devices_[i].camera->fd(), POLLIN, 0};
   }
+  const bool recovered = health_.faulted;
   if (faulted_) ++health_.reconnects;
   faulted_ = false;
   opened_ = true;
   backoff_.succeeded();
   health_.faulted = false;
   health_.state = streamingState();
+  if (recovered) PIPESCAN_LOG(Hardware, Notice, "cameras: %s again", health_.state.c_str());
   return true;
 }
 

@@ -5,6 +5,7 @@
 
 #include <zmq.hpp>
 
+#include "pipescan/common/log.h"
 #include "pipescan/wire/backfill.h"
 #include "pipescan/wire/wire_error.h"
 #include "poll_items.h"
@@ -126,12 +127,19 @@ void BackfillServer::run() {
       ++requests_;
       ringsServed_ += reply.found;
       ringsMissing_ += reply.missing;
+      PIPESCAN_LOG(Tether, Debug,
+                   "backfill: session %016llx rings %llu+%u: %u served, %u missing%s%s",
+                   static_cast<unsigned long long>(asked.sessionId),
+                   static_cast<unsigned long long>(asked.firstSequence), asked.count, reply.found,
+                   reply.missing, reply.problem.empty() ? "" : ": ", reply.problem.c_str());
     } catch (const wire::WireError& error) {
       ++refused_;
       reply = {};
       reply.count = 1;
       reply.missing = 1;
       reply.problem = std::string("request refused: ") + error.what();
+      // The station is told; a misbehaving one must not flood the journal.
+      PIPESCAN_LOG(Tether, Debug, "backfill: %s", reply.problem.c_str());
     }
     const std::string header = wire::encodeBackfillReply(reply);
     // A station gone since it asked makes these fail (router_mandatory off: dropped silently).
