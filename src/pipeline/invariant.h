@@ -2,8 +2,9 @@
 
 namespace pipescan::pipeline {
 
-/// Reports a broken invariant (file, line, the condition, why it must hold) on stderr and
-/// aborts: a programming error, never input (STYLE.md "Errors and input").
+/// Reports a broken invariant (file, line, the condition, why it must hold) as an error of the
+/// log's pipeline category and aborts: a programming error, never input (STYLE.md "Errors and
+/// input").
 [[noreturn]] void invariantFailed(const char* condition, const char* why, const char* file,
                                   int line) noexcept;
 

@@ -4,7 +4,6 @@
 
 #include <array>
 #include <atomic>
-#include <cstdio>
 #include <cstdlib>
 #include <exception>
 
@@ -17,6 +16,7 @@
 #include "pipeline/publish_loop.h"
 #include "pipeline/stereo_loop.h"
 #include "pipescan/common/input_error.h"
+#include "pipescan/common/log.h"
 #include "pipescan/pipeline/index_queue.h"
 #include "pipescan/pipeline/slot_pool.h"
 #include "pipescan/pipeline/thread_placement.h"
@@ -185,7 +185,7 @@ std::vector<std::string> Pipeline::start() {
       } catch (const std::exception& error) {
         // A stage that cannot go on leaves the others waiting for it: say which and why, and
         // end the process (systemd's Restart=on-failure starts a fresh one).
-        std::fprintf(stderr, "pipescand: thread %s failed: %s\n", name.c_str(), error.what());
+        PIPESCAN_LOG(Pipeline, Error, "thread %s failed: %s", name.c_str(), error.what());
         std::abort();
       }
     });
