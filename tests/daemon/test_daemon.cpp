@@ -11,6 +11,7 @@
 
 #include <opencv2/core.hpp>
 #include "child_process.h"
+#include "daemon_test_config.h"
 
 #include "pipescan/record/mcap_reader.h"
 #include "pipescan/sim/scenario.h"
@@ -30,24 +31,13 @@ using testing::builtProgram;
 using testing::ChildProcess;
 
 // A daemon config in `dir`: the simulated rig (or a replay of `run`), tether on IPC endpoints
-// private to the test, recorder in dir/rec.
+// private to the test, recorder in dir/rec; `extra` goes right after [recorder].
 std::filesystem::path writeConfig(const testing::TempDir& dir, const std::string& extra,
                                   const std::filesystem::path& run = {}) {
-  const auto path = dir / "pipescand.toml";
-  std::ofstream file(path);
-  if (run.empty()) {
-    file << "[source]\nkind = \"sim\"\n[source.sim]\nscenario = \"defects_300\"\npaced = true\n"
-            "fps = 30\n";
-  } else {
-    file << "[source]\nkind = \"replay\"\n[source.replay]\nrun = \"" << run.string() << "\"\n";
-  }
-  file << "[scan]\nrays = 1000\n"
-       << "[tether]\nendpoint = \"ipc://" << (dir / "tether").string() << "\"\n"
-       << "control_endpoint = \"ipc://" << (dir / "control").string() << "\"\n"
-       << "backfill_endpoint = \"ipc://" << (dir / "backfill").string() << "\"\n"
-       << "[recorder]\ndirectory = \"" << (dir / "rec").string() << "\"\n"
-       << extra;
-  return path;
+  testing::DaemonTestConfig options;
+  options.replayRun = run;
+  options.extra = extra;
+  return testing::writeDaemonConfig(dir, options);
 }
 
 std::filesystem::path onlyRecording(const std::filesystem::path& directory) {

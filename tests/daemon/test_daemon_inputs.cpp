@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "child_process.h"
+#include "daemon_test_config.h"
 #include "pipescan/tether/subscriber.h"
 #include "pipescan/wire/control.h"
 #include "support/temp_dir.h"
@@ -26,19 +27,11 @@ using testing::builtProgram;
 using testing::ChildProcess;
 
 // A daemon config in `dir`: the simulated rig paced at 30 fps, tether on IPC endpoints private
-// to the test, recorder in dir/rec. (As tests/daemon/test_daemon.cpp writes it.)
+// to the test, recorder in dir/rec; `extra` goes right after [recorder].
 std::filesystem::path writeConfig(const testing::TempDir& dir, const std::string& extra = "") {
-  const auto path = dir / "pipescand.toml";
-  std::ofstream file(path);
-  file << "[source]\nkind = \"sim\"\n[source.sim]\nscenario = \"defects_300\"\npaced = true\n"
-          "fps = 30\n"
-       << "[scan]\nrays = 1000\n"
-       << "[tether]\nendpoint = \"ipc://" << (dir / "tether").string() << "\"\n"
-       << "control_endpoint = \"ipc://" << (dir / "control").string() << "\"\n"
-       << "backfill_endpoint = \"ipc://" << (dir / "backfill").string() << "\"\n"
-       << "[recorder]\ndirectory = \"" << (dir / "rec").string() << "\"\n"
-       << extra;
-  return path;
+  testing::DaemonTestConfig options;
+  options.extra = extra;
+  return testing::writeDaemonConfig(dir, options);
 }
 
 // The rings the daemon of `dir` has published, asked on its control channel; nullopt when it

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "child_process.h"
+#include "daemon_test_config.h"
 #include "pipescan/tether/subscriber.h"
 #include "support/temp_dir.h"
 
@@ -24,17 +25,11 @@ using testing::ChildProcess;
 // The simulated rig, paced, on IPC endpoints private to the test; no recorder (and so no
 // backfill), so that a finite run ends as soon as its frames are done.
 std::filesystem::path writeConfig(const testing::TempDir& dir, const std::string& extra = "") {
-  const auto path = dir / "pipescand.toml";
-  std::ofstream file(path);
-  file << "[source]\nkind = \"sim\"\n[source.sim]\nscenario = \"defects_300\"\npaced = true\n"
-          "fps = 30\n"
-       << "[scan]\nrays = 1000\n"
-       << "[tether]\nendpoint = \"ipc://" << (dir / "tether").string() << "\"\n"
-       << "control_endpoint = \"ipc://" << (dir / "control").string() << "\"\n"
-       << "backfill_endpoint = \"\"\n"
-       << "[recorder]\nenabled = false\n"
-       << extra;
-  return path;
+  testing::DaemonTestConfig options;
+  options.recorder = false;
+  options.backfill = false;
+  options.extra = extra;
+  return testing::writeDaemonConfig(dir, options);
 }
 
 std::vector<std::string> linesOf(const std::string& text) {

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "child_process.h"
+#include "daemon_test_config.h"
 #include "pipescan/record/mcap_reader.h"
 #include "pipescan/tether/publisher.h"
 #include "pipescan/wire/daemon_status.h"
@@ -41,16 +42,11 @@ std::string fileText(const std::filesystem::path& path) {
 // frame sets a second per core).
 std::filesystem::path endlessDaemonConfig(const pipescan::testing::TempDir& dir,
                                           int prerender = 0) {
-  const auto path = dir / "pipescand.toml";
-  std::ofstream file(path);
-  file << "[source]\nkind = \"sim\"\n[source.sim]\nscenario = \"defects_300\"\npaced = true\n"
-          "fps = 30\nprerender = "
-       << prerender << "\n[scan]\nrays = 1000\n"
-       << "[tether]\nendpoint = \"ipc://" << (dir / "tether").string() << "\"\n"
-       << "control_endpoint = \"ipc://" << (dir / "control").string() << "\"\n"
-       << "backfill_endpoint = \"\"\n"
-       << "[recorder]\nenabled = false\n";
-  return path;
+  pipescan::testing::DaemonTestConfig options;
+  options.prerender = prerender;
+  options.recorder = false;
+  options.backfill = false;
+  return pipescan::testing::writeDaemonConfig(dir, options);
 }
 
 // Waits until the station has written a snapshot holding at least `rows` profile rows.
@@ -72,17 +68,12 @@ bool waitForProfileRows(const std::filesystem::path& out, int rows, std::chrono:
 // cycled, delivered as fast as the pipeline goes, or at 30 fps when `paced`.
 std::filesystem::path finiteDaemonConfig(const pipescan::testing::TempDir& dir, int frames,
                                          int prerender, bool paced) {
-  const auto path = dir / "pipescand.toml";
-  std::ofstream file(path);
-  file << "[source]\nkind = \"sim\"\n[source.sim]\nscenario = \"defects_300\"\npaced = "
-       << (paced ? "true" : "false") << "\nfps = 30\nframes = " << frames
-       << "\nprerender = " << prerender << "\n[scan]\nrays = 1000\n"
-       << "[tether]\nendpoint = \"ipc://" << (dir / "tether").string() << "\"\n"
-       << "control_endpoint = \"ipc://" << (dir / "control").string() << "\"\n"
-       << "backfill_endpoint = \"ipc://" << (dir / "backfill").string() << "\"\n"
-       << "[service]\nstart_scanning = false\n"
-       << "[recorder]\ndirectory = \"" << (dir / "rec").string() << "\"\n";
-  return path;
+  pipescan::testing::DaemonTestConfig options;
+  options.paced = paced;
+  options.prerender = prerender;
+  options.frames = frames;
+  options.extra = "[service]\nstart_scanning = false\n";
+  return pipescan::testing::writeDaemonConfig(dir, options);
 }
 
 std::filesystem::path onlyRecording(const std::filesystem::path& directory) {
