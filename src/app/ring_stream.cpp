@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "pipescan/common/finite_number.h"
+#include "pipescan/pipeline/stage_table.h"
 #include "pipescan/wire/position_mark.h"
 
 namespace pipescan::app {
@@ -78,7 +79,7 @@ void RingStream::add(std::string_view topic, std::string_view payload) {
                                                 : std::nullopt);
     startSession(status.sessionId);
     for (const auto& stage : status.stages) {
-      if (stage.name == "fusion") fps_ = stage.fps;
+      if (stage.name == pipeline::stageName(pipeline::StageId::Fusion)) fps_ = stage.fps;
     }
     ended_ = status.state == "ended";
     lastStatus_ = std::move(status);

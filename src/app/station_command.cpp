@@ -16,6 +16,7 @@
 
 #include "command_line.h"
 #include "pipescan/common/input_error.h"
+#include "pipescan/pipeline/stage_table.h"
 #include "pipescan/record/mcap_reader.h"
 #include "pipescan/service/shutdown_signals.h"
 #include "pipescan/tether/subscriber.h"
@@ -87,7 +88,7 @@ bool sendStart(const std::string& endpoint, std::string& message) {
 double fusionFps(const std::optional<wire::DaemonStatus>& status) {
   if (!status) return 0.0;
   for (const auto& stage : status->stages) {
-    if (stage.name == "fusion") return stage.fps;
+    if (stage.name == pipeline::stageName(pipeline::StageId::Fusion)) return stage.fps;
   }
   return 0.0;
 }
