@@ -22,6 +22,7 @@ namespace pipescan::sim::detail {
 /// Surface codes of BulkRow::surface and the renderers' per-pixel surface buffers.
 constexpr std::uint8_t kWall = 1;
 constexpr std::uint8_t kWater = 2;
+constexpr std::uint8_t kDebris = 3;  // set by the renderers' debris pass, never by the bulk pass
 
 /// Per-frame constants of one camera for the bulk pass: rows mapping rig-frame ray directions to
 /// ellipse-scaled pipe coordinates (u / a, w / b), pipe z and pipe y.

@@ -1,5 +1,6 @@
 #include "camera_rays.h"
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 
@@ -50,6 +51,35 @@ CameraRays buildCameraRays(const geometry::CameraModel& camera,
       const double c = inCam.z();
       rays.beam[i] = static_cast<float>(c * c * c * c);
       rays.planeDot[i] = static_cast<float>(laserNormal.dot(inRig));
+    }
+  }
+  const int tile = CameraRays::kTilePx;
+  rays.tilesAcross = (rays.width + tile - 1) / tile;
+  rays.tilesDown = (rays.height + tile - 1) / tile;
+  rays.tileAxis.resize(static_cast<std::size_t>(rays.tilesAcross * rays.tilesDown));
+  rays.tileCos.resize(rays.tileAxis.size());
+  for (int ty = 0; ty < rays.tilesDown; ++ty) {
+    for (int tx = 0; tx < rays.tilesAcross; ++tx) {
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      for (int v = ty * tile; v < std::min(rays.height, (ty + 1) * tile); ++v) {
+        for (int u = tx * tile; u < std::min(rays.width, (tx + 1) * tile); ++u) {
+          sum += rays.direction(static_cast<std::size_t>(v) * static_cast<std::size_t>(rays.width) +
+                                static_cast<std::size_t>(u));
+        }
+      }
+      const Eigen::Vector3d axis = sum.normalized();
+      double widest = 1.0;
+      for (int v = ty * tile; v < std::min(rays.height, (ty + 1) * tile); ++v) {
+        for (int u = tx * tile; u < std::min(rays.width, (tx + 1) * tile); ++u) {
+          widest =
+              std::min(widest, axis.dot(rays.direction(static_cast<std::size_t>(v) *
+                                                           static_cast<std::size_t>(rays.width) +
+                                                       static_cast<std::size_t>(u))));
+        }
+      }
+      const std::size_t t = static_cast<std::size_t>(ty * rays.tilesAcross + tx);
+      rays.tileAxis[t] = axis.cast<float>();
+      rays.tileCos[t] = static_cast<float>(widest) - 1e-4f;  // float rays: a little wider
     }
   }
   return rays;

@@ -23,6 +23,13 @@ struct CameraRays {
   std::vector<float> dx, dy, dz;
   std::vector<float> beam;      ///< cos^4 of the angle off the optical axis
   std::vector<float> planeDot;  ///< laser normal . direction
+  /// Tiles of kTilePx x kTilePx pixels, row-major: the unit mean direction of their rays (rig
+  /// frame) and the cosine of the largest angle between it and any of them (ray culling).
+  static constexpr int kTilePx = 16;
+  int tilesAcross = 0;
+  int tilesDown = 0;
+  std::vector<Eigen::Vector3f> tileAxis;
+  std::vector<float> tileCos;
 
   std::size_t pixelCount() const { return dx.size(); }
   Eigen::Vector3d direction(std::size_t i) const {

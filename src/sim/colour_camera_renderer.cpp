@@ -32,13 +32,20 @@ std::vector<std::uint8_t> toneCurve() {
 
 ColourCameraRenderer::ColourCameraRenderer(const CameraRays& rays, const WallScene& scene,
                                            const SensorNoise& noise, const ImagingParams& imaging,
-                                           double shadingScale, std::uint64_t seed)
+                                           double shadingScale, std::uint64_t seed,
+                                           const GlarePatches* glare, const Debris* debris,
+                                           const Eigen::Vector3d& debrisBgr)
     : rays_(rays),
       scene_(scene),
       noise_(noise),
       imaging_(imaging),
       shadingScale_(shadingScale),
       seed_(seed),
+      glare_(glare && glare->active() ? glare : nullptr),
+      debris_(debris && debris->active() ? debris : nullptr),
+      debrisBgr_{static_cast<float>(debrisBgr.x() / 255.0),
+                 static_cast<float>(debrisBgr.y() / 255.0),
+                 static_cast<float>(debrisBgr.z() / 255.0)},
       pixels_(rays.pixelCount()),
       tone_(toneCurve()),
       colour_(3 * pixels_),
@@ -46,11 +53,19 @@ ColourCameraRenderer::ColourCameraRenderer(const CameraRays& rays, const WallSce
   gaussianKernel(imaging.rgbBlurSigmaPx, kernel_);
   exactPixels_.reserve(pixels_);
   bulk_.resize(static_cast<std::size_t>(rays.width));
+  if (debris_) {
+    t_.resize(pixels_);
+    onDebris_.resize(pixels_);
+    tiles_.start.reserve(rays.tileAxis.size() + 1);
+    tiles_.stones.reserve(rays.tileAxis.size() * 4);
+    tiles_.cones.reserve(debris_->stones().size());
+  }
 }
 
 void ColourCameraRenderer::render(std::int64_t frame, const geometry::RigidTransform& pipeFromRig,
                                   cv::Mat& image) {
   const Eigen::Vector3d origin = pipeFromRig * rays_.centreInRig;
+  if (debris_) debris_->cull(rays_, origin, pipeFromRig.rotation, tiles_);
   castReferenceWall(origin, pipeFromRig);
   castNearDefects(origin, pipeFromRig.rotation);
   for (int c = 0; c < 3; ++c) {
@@ -86,6 +101,26 @@ void ColourCameraRenderer::castReferenceWall(const Eigen::Vector3d& origin,
       const float t = bulk_.t[k];
       const float shading = r.beam[i] * bulk_.cosIncidence[k] * shadingScale / (t * t);
       for (int c = 0; c < 3; ++c) planes[c][i] = lamp * colour[c] * (shading + kFill);
+      if (debris_) {
+        t_[i] = t;
+        onDebris_[i] = 0;
+      }
+    }
+    if (debris_ && tiles_.any) castDebrisRow(origin, pipeFromRig.rotation, v);
+    if (glare_) {
+      // The head-lamp's glare on wet patches: specular, so white.
+      for (int u = 0; u < r.width; ++u) {
+        const std::size_t k = static_cast<std::size_t>(u);
+        if (bulk_.surface[k] != kWall) continue;
+        const float wet = glare_->wetness(bulk_.turns[k], bulk_.z[k]);
+        if (!(wet > 0.0f)) continue;
+        const std::size_t i = first + k;
+        if (debris_ && onDebris_[i]) continue;
+        const float t = bulk_.t[k];
+        const float glare =
+            lamp * wet * glare_->lobe(bulk_.cosIncidence[k]) * r.beam[i] * shadingScale / (t * t);
+        for (int c = 0; c < 3; ++c) planes[c][i] += glare;
+      }
     }
   }
 }
@@ -100,6 +135,7 @@ void ColourCameraRenderer::castNearDefects(const Eigen::Vector3d& origin,
     const Eigen::Vector3d dir = rotation * r.direction(i);
     const std::optional<Hit> hit = scene_.caster.castNearDefect(origin, dir);
     if (!hit) continue;
+    if (debris_ && onDebris_[i] && hit->t > static_cast<double>(t_[i])) continue;
     const double turns = clockTurns(hit->clockRad);
     float colour[3];
     scene_.texture.bgr(static_cast<float>(turns), static_cast<float>(hit->pointPipe.z()), colour);
@@ -115,6 +151,49 @@ void ColourCameraRenderer::castNearDefects(const Eigen::Vector3d& origin,
     const float shading = static_cast<float>(static_cast<double>(r.beam[i]) * cosIncidence *
                                              shadingScale_ / (hit->t * hit->t));
     for (int c = 0; c < 3; ++c) planes[c][i] = lamp * colour[c] * (shading + kFill);
+    if (glare_) {
+      const float wet =
+          glare_->wetness(static_cast<float>(turns), static_cast<float>(hit->pointPipe.z()));
+      const float glare =
+          lamp * wet * glare_->lobe(static_cast<float>(cosIncidence)) *
+          static_cast<float>(static_cast<double>(r.beam[i]) * shadingScale_ / (hit->t * hit->t));
+      for (int c = 0; c < 3; ++c) planes[c][i] += glare;
+    }
+  }
+}
+
+void ColourCameraRenderer::castDebrisRow(const Eigen::Vector3d& origin,
+                                         const Eigen::Matrix3d& rotation, int v) {
+  const CameraRays& r = rays_;
+  float* planes[3] = {plane(0), plane(1), plane(2)};
+  const int tile = CameraRays::kTilePx;
+  const int tileRow = v / tile;
+  const std::size_t first = static_cast<std::size_t>(v) * static_cast<std::size_t>(r.width);
+  const float lamp = static_cast<float>(imaging_.lampDn);
+  for (int tx = 0; tx < r.tilesAcross; ++tx) {
+    const std::size_t t = static_cast<std::size_t>(tileRow * r.tilesAcross + tx);
+    const std::uint32_t begin = tiles_.start[t];
+    const std::uint32_t end = tiles_.start[t + 1];
+    const int u0 = tx * tile;
+    const int u1 = std::min(r.width, u0 + tile);
+    for (int u = u0; u < u1; ++u) {
+      const std::size_t i = first + static_cast<std::size_t>(u);
+      onDebris_[i] = 0;
+      if (begin == end) continue;
+      const Eigen::Vector3d dir = rotation * r.direction(i);
+      double hitT = 0.0;
+      const int stone = debris_->intersect(origin, dir, 0.0, static_cast<double>(t_[i]), hitT,
+                                           tiles_.stones.data() + begin, end - begin);
+      if (stone < 0) continue;
+      const DebrisStone& s = debris_->stones()[static_cast<std::size_t>(stone)];
+      const Eigen::Vector3d point = origin + hitT * dir;
+      const double cosIncidence = std::max(0.0, -dir.dot((point - s.centreMm) / s.radiusMm));
+      const float shading = static_cast<float>(static_cast<double>(r.beam[i]) * cosIncidence *
+                                               shadingScale_ / (hitT * hitT));
+      for (int c = 0; c < 3; ++c) planes[c][i] = lamp * debrisBgr_[c] * (shading + kFill);
+      onDebris_[i] = 1;
+      t_[i] = static_cast<float>(hitT);
+    }
   }
 }
 

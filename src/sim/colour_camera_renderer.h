@@ -11,6 +11,8 @@
 
 #include "bulk_wall_caster.h"
 #include "camera_rays.h"
+#include "debris.h"
+#include "glare_patches.h"
 #include "pipescan/geometry/rigid_transform.h"
 #include "pipescan/sim/scenario_params.h"
 #include "sensor_noise.h"
@@ -25,8 +27,12 @@ namespace pipescan::sim::detail {
 /// and the response 255 (1 - exp(-x / 180)). Bound to one thread; render() allocates nothing.
 class ColourCameraRenderer {
  public:
+  /// `glare` (shared, may be null) adds the head-lamp's glare on wet patches; `debris` (shared,
+  /// may be null) the stones on the invert, of colour `debrisBgr` (0-255).
   ColourCameraRenderer(const CameraRays& rays, const WallScene& scene, const SensorNoise& noise,
-                       const ImagingParams& imaging, double shadingScale, std::uint64_t seed);
+                       const ImagingParams& imaging, double shadingScale, std::uint64_t seed,
+                       const GlarePatches* glare = nullptr, const Debris* debris = nullptr,
+                       const Eigen::Vector3d& debrisBgr = Eigen::Vector3d::Zero());
 
   /// Renders frame `frame`, the rig at `pipeFromRig`, into `image` (CV_8UC3 BGR of the
   /// camera's size).
@@ -36,6 +42,8 @@ class ColourCameraRenderer {
   void castReferenceWall(const Eigen::Vector3d& origin,
                          const geometry::RigidTransform& pipeFromRig);
   void castNearDefects(const Eigen::Vector3d& origin, const Eigen::Matrix3d& rotation);
+  // Row v against the stones its tiles may see; records the nearest hit's distance in t_.
+  void castDebrisRow(const Eigen::Vector3d& origin, const Eigen::Matrix3d& rotation, int v);
   void expose(std::uint64_t noiseKey, cv::Mat& image) const;
   float* plane(int channel) { return colour_.data() + static_cast<std::size_t>(channel) * pixels_; }
   const float* plane(int channel) const {
@@ -48,6 +56,12 @@ class ColourCameraRenderer {
   ImagingParams imaging_;
   double shadingScale_;
   std::uint64_t seed_;
+  const GlarePatches* glare_;
+  const Debris* debris_;
+  float debrisBgr_[3];
+  Debris::TileLists tiles_;
+  std::vector<float> t_;  // per pixel (debris only): the bulk hit's distance
+  std::vector<std::uint8_t> onDebris_;
   std::size_t pixels_;
   std::vector<std::uint8_t> tone_;  // response: linear DN (0.5 DN steps) -> 8 bit
   std::vector<float> kernel_;

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "counter_rng.h"
+#include "ring_sectors.h"
 
 namespace pipescan::sim::detail {
 
@@ -13,12 +14,13 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 constexpr int kPeakTableSize = 3600;
-constexpr double kWaterLaserAlbedo = 0.6;
 // Stream of the hot spots' phases (see counter_rng.h).
 constexpr std::uint64_t kPeakStream = 0x1A5E4ull;
 
-// Laser peak radiance around the ring: smooth, a few hot spots, between min and max.
-std::vector<float> peakTable(const ImagingParams& imaging, std::uint64_t seed) {
+// Laser peak radiance around the ring: smooth, a few hot spots, between min and max; then the
+// sectors' factors.
+std::vector<float> peakTable(const ImagingParams& imaging, std::uint64_t seed,
+                             const std::vector<RingSector>& sectors, double sectorEdgeDeg) {
   std::vector<float> table(kPeakTableSize);
   std::array<double, 4> phase{};
   for (std::size_t k = 0; k < phase.size(); ++k) {
@@ -40,6 +42,13 @@ std::vector<float> peakTable(const ImagingParams& imaging, std::uint64_t seed) {
     table[static_cast<std::size_t>(i)] = static_cast<float>(
         imaging.laserPeakMinDn + s * (imaging.laserPeakMaxDn - imaging.laserPeakMinDn));
   }
+  if (sectors.empty()) return table;
+  for (int i = 0; i < kPeakTableSize; ++i) {
+    const double clockDeg = 360.0 * i / kPeakTableSize;
+    float& value = table[static_cast<std::size_t>(i)];
+    value = static_cast<float>(static_cast<double>(value) *
+                               sectorFactor(sectors, sectorEdgeDeg, clockDeg));
+  }
   return table;
 }
 
@@ -47,7 +56,8 @@ std::vector<float> peakTable(const ImagingParams& imaging, std::uint64_t seed) {
 
 LaserSheet::LaserSheet(const LaserParams& laser, const ImagingParams& imaging,
                        const HarshParams& harsh, std::uint64_t seed, double nominalRadiusMm,
-                       const WallTexture& texture)
+                       const WallTexture& texture, const std::vector<RingSector>& sectors,
+                       double sectorEdgeDeg, double waterLaserAlbedo, double debrisAlbedo)
     : plane_(laser.planeInRig),
       emitterInRigMm_(laser.emitterInRigMm),
       sigmaMm_(imaging.laserSigmaMm),
@@ -60,7 +70,9 @@ LaserSheet::LaserSheet(const LaserParams& laser, const ImagingParams& imaging,
       ghostOffsetMmF_(static_cast<float>(harsh.ghostOffsetMm)),
       nominalRadiusMm_(nominalRadiusMm),
       texture_(texture),
-      peakTable_(peakTable(imaging, seed)) {
+      waterLaserAlbedo_(waterLaserAlbedo),
+      debrisAlbedo_(debrisAlbedo),
+      peakTable_(peakTable(imaging, seed, sectors, sectorEdgeDeg)) {
   const Eigen::Vector3d n = plane_.normal;
   emitterAxisX_ = (Eigen::Vector3d::UnitX() - n.x() * n).normalized();
   emitterAxisUp_ = (-Eigen::Vector3d::UnitY() + n.y() * n).normalized();
@@ -73,6 +85,42 @@ double LaserSheet::peakAt(double clockTurns) const {
   const double f = position - i0;
   return static_cast<double>(peakTable_[static_cast<std::size_t>(i0)]) * (1.0 - f) +
          static_cast<double>(peakTable_[static_cast<std::size_t>(i1)]) * f;
+}
+
+double LaserSheet::reflectanceAt(const Hit& hit) const {
+  if (hit.surface == Surface::Wall) {
+    const double turns = detail::clockTurns(hit.clockRad);
+    return static_cast<double>(
+        texture_.laserAlbedo(static_cast<float>(turns), static_cast<float>(hit.pointPipe.z())));
+  }
+  return hit.surface == Surface::Debris ? debrisAlbedo_ : waterLaserAlbedo_;
+}
+
+double LaserSheet::emitterClockTurns(const Eigen::Vector3d& point, double* inPlaneMm) const {
+  const Eigen::Vector3d fromEmitter = point - emitterInRigMm_;
+  const Eigen::Vector3d inPlane = fromEmitter - plane_.normal.dot(fromEmitter) * plane_.normal;
+  if (inPlaneMm) *inPlaneMm = inPlane.norm();
+  double turns = std::atan2(inPlane.dot(emitterAxisX_), inPlane.dot(emitterAxisUp_)) / kTwoPi;
+  turns -= std::floor(turns);
+  return turns;
+}
+
+double LaserSheet::profileDn(double clockDeg) const {
+  double turns = clockDeg / 360.0;
+  turns -= std::floor(turns);
+  return peakAt(turns);
+}
+
+double LaserSheet::peakRadiance(const Hit& hit, const geometry::RigidTransform& rigFromPipe) const {
+  const Eigen::Vector3d point = rigFromPipe * hit.pointPipe;
+  double emitterMm = 0.0;
+  const double turns = emitterClockTurns(point, &emitterMm);
+  if (!(emitterMm > 1e-6)) return 0.0;
+  const Eigen::Vector3d fromEmitter = point - emitterInRigMm_;
+  const Eigen::Vector3d inPlane = fromEmitter - plane_.normal.dot(fromEmitter) * plane_.normal;
+  const Eigen::Vector3d normalRig = rigFromPipe.rotation * hit.normalPipe;
+  const double cosLaser = std::max(0.0, -(inPlane / emitterMm).dot(normalRig));
+  return peakAt(turns) * (nominalRadiusMm_ / emitterMm) * cosLaser * reflectanceAt(hit);
 }
 
 std::optional<double> LaserSheet::ghostTaper(double clockDeg) const {
@@ -110,12 +158,7 @@ double LaserSheet::radiance(const Hit& hit, const geometry::RigidTransform& rigF
   double clockTurns = std::atan2(inPlane.dot(emitterAxisX_), inPlane.dot(emitterAxisUp_)) / kTwoPi;
   clockTurns -= std::floor(clockTurns);
   const double peak = peakAt(clockTurns);
-  double reflectance = kWaterLaserAlbedo;
-  if (hit.surface == Surface::Wall) {
-    const double turns = detail::clockTurns(hit.clockRad);
-    reflectance = static_cast<double>(
-        texture_.laserAlbedo(static_cast<float>(turns), static_cast<float>(hit.pointPipe.z())));
-  }
+  const double reflectance = reflectanceAt(hit);
   const double common = amplitude * peak * (nominalRadiusMm_ / emitterMm) * cosLaser * reflectance;
   double radiance = common * std::exp(-0.5 * distance * distance / variance);
   if (ghost_ && ghostDistance * ghostDistance <= reach2) {

@@ -28,8 +28,12 @@ namespace pipescan::sim::detail {
 /// Immutable after construction; thread-safe.
 class LaserSheet {
  public:
+  /// `sectors` (ring_sectors.h) multiply the smooth peak profile, with edges of `sectorEdgeDeg`;
+  /// the water surface reflects `waterLaserAlbedo` of the sheet back diffusely.
   LaserSheet(const LaserParams& laser, const ImagingParams& imaging, const HarshParams& harsh,
-             std::uint64_t seed, double nominalRadiusMm, const WallTexture& texture);
+             std::uint64_t seed, double nominalRadiusMm, const WallTexture& texture,
+             const std::vector<RingSector>& sectors = {}, double sectorEdgeDeg = 5.0,
+             double waterLaserAlbedo = 0.6, double debrisAlbedo = 0.7);
 
   /// The sheet's true centre plane, rig frame.
   const geometry::Plane& plane() const { return plane_; }
@@ -48,6 +52,33 @@ class LaserSheet {
   /// the same integral (exact centroid).
   double radiance(const Hit& hit, const geometry::RigidTransform& rigFromPipe,
                   double footprintMm) const;
+
+  /// The sheet's peak radiance (DN, before blur) at `hit` on its centre plane: the profile
+  /// around the ring times R / distance, the cosine and the reflectance there.
+  double peakRadiance(const Hit& hit, const geometry::RigidTransform& rigFromPipe) const;
+
+  /// The projector's peak radiance profile at rig clock `clockDeg` about the emitter (smooth
+  /// harmonics times the sectors), DN.
+  double profileDn(double clockDeg) const;
+
+  /// Clock (turns in [0, 1)) about the emitter of a rig-frame point, and its in-plane distance
+  /// from the emitter (mm).
+  double emitterClockTurns(const Eigen::Vector3d& pointInRig, double* inPlaneMm = nullptr) const;
+
+  /// The in-plane clock basis about the emitter (rig frame): a ray at clock c points along
+  /// sin(c) x + cos(c) up.
+  const Eigen::Vector3d& emitterClockBasisX() const { return emitterAxisX_; }
+  const Eigen::Vector3d& emitterClockBasisUp() const { return emitterAxisUp_; }
+  /// The emitter in the rig frame.
+  const Eigen::Vector3d& emitterInRigMm() const { return emitterInRigMm_; }
+  double sigmaMm() const { return sigmaMm_; }
+  double nominalRadiusMm() const { return nominalRadiusMm_; }
+  /// The water surface's laser reflectance.
+  double waterLaserAlbedo() const { return waterLaserAlbedo_; }
+  /// Debris' laser reflectance (relative to the wall's).
+  double debrisAlbedo() const { return debrisAlbedo_; }
+  /// The laser reflectance of a surface at `hit` (wall texture, water, debris).
+  double reflectanceAt(const Hit& hit) const;
 
  private:
   // Peak radiance at clock `clockTurns` about the emitter, interpolated in the table.
@@ -68,6 +99,8 @@ class LaserSheet {
   float ghostOffsetMmF_;
   double nominalRadiusMm_;
   const WallTexture& texture_;
+  double waterLaserAlbedo_;
+  double debrisAlbedo_;
   std::vector<float> peakTable_;  // peak radiance by rig clock about the emitter
   Eigen::Vector3d emitterAxisX_;  // in-plane clock basis
   Eigen::Vector3d emitterAxisUp_;

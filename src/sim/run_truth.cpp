@@ -43,6 +43,39 @@ double readNumber(const cv::FileNode& node, const std::string& file, const std::
 // truth_version 2: what the extended effects drew from the seed and did.
 void writeTruthEffects(cv::FileStorage& fs, const Simulator& simulator) {
   const ScenarioParams& params = simulator.params();
+  // The ring's brightness: every sector (drawn ones included) and the projector's peak profile
+  // every degree of rig clock about the emitter.
+  fs << "ring_sectors"
+     << "[";
+  for (const RingSector& sector : simulator.ringSectors()) {
+    fs << "{:"
+       << "clock_from_deg" << sector.clockFromDeg << "clock_to_deg" << sector.clockToDeg << "gain"
+       << sector.gain << "}";
+  }
+  fs << "]";
+  fs << "ring_peak_dn"
+     << "[:";
+  for (int degree = 0; degree < 360; ++degree) fs << simulator.laserProfileDn(degree);
+  fs << "]";
+  fs << "speckle_grain_px" << simulator.speckleGrainPx();
+  fs << "debris"
+     << "[";
+  for (const DebrisStone& stone : simulator.debris()) {
+    fs << "{:"
+       << "clock_deg" << stone.clockDeg << "axial_mm" << stone.centreMm.z() << "radius_mm"
+       << stone.radiusMm << "centre_mm"
+       << "[:" << stone.centreMm.x() << stone.centreMm.y() << stone.centreMm.z() << "]"
+       << "}";
+  }
+  fs << "]";
+  fs << "glare_patches"
+     << "[";
+  for (const GlarePatch& patch : simulator.glarePatches()) {
+    fs << "{:"
+       << "clock_deg" << patch.clockDeg << "axial_mm" << patch.axialMm << "radius_mm"
+       << patch.radiusMm << "}";
+  }
+  fs << "]";
   // The slip stretches in true path length (path_mm), with the standard slip ratio
   // 1 - true / encoder distance.
   fs << "slip_stretches"

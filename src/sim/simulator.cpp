@@ -15,9 +15,14 @@
 #include "colour_camera_renderer.h"
 #include "corrosion_pits.h"
 #include "crawler_clock.h"
+#include "debris.h"
 #include "frame_schedule.h"
+#include "glare_patches.h"
 #include "ir_camera_renderer.h"
 #include "laser_sheet.h"
+#include "laser_speckle.h"
+#include "mirror_sheet.h"
+#include "ring_sectors.h"
 #include "scenario_validation.h"
 #include "sensor_noise.h"
 #include "wall_hit.h"
@@ -46,7 +51,11 @@ struct Simulator::Impl {
   std::array<detail::CameraRays, 3> rays;  // left, right, rgb (empty unless imaging.renderRgb)
   detail::WallRayCaster caster;
   detail::BulkWallCaster bulk;
+  std::vector<RingSector> sectors;  // the scenario's and those drawn from the seed
   detail::LaserSheet laser;
+  detail::LaserSpeckle speckle;
+  detail::GlarePatches glare;
+  detail::Debris debris;
   detail::SensorNoise noise;
   std::optional<detail::IrCameraRenderer> irCameras;
   std::optional<detail::ColourCameraRenderer> colourCamera;
@@ -66,6 +75,10 @@ struct Simulator::Impl {
   // `inRigMm` (pipe frame `inPipeMm`), and where.
   bool imagedBy(int camera, const Eigen::Vector3d& inRigMm, const Eigen::Vector3d& inPipeMm,
                 const geometry::RigidTransform& pipeFromRig, Eigen::Vector2d& pixel) const;
+  // The point's laser peak and whether the stripe clips there.
+  void markLight(TrueRingPoint& point, const geometry::RigidTransform& pipeFromRig) const;
+  // Flags the points that a clipped point's blooming reaches in either image.
+  void markBloom(std::vector<TrueRingPoint>& points) const;
 };
 
 namespace {
@@ -100,7 +113,12 @@ Simulator::Impl::Impl(const ScenarioParams& p)
       rays(buildRigRays(p.rig, p.laser.planeInRig.normal, p.imaging.renderRgb)),
       caster(pipe),
       bulk(pipe),
-      laser(p.laser, p.imaging, p.harsh, p.seed, pipe.nominalRadiusMm(), texture) {
+      sectors(detail::ringSectors(p.ring, p.seed)),
+      laser(p.laser, p.imaging, p.harsh, p.seed, pipe.nominalRadiusMm(), texture, sectors,
+            p.ring.sectorEdgeDeg, p.invert.waterLaserAlbedo, p.invert.debrisAlbedo),
+      speckle(p.speckle, p.seed),
+      glare(p.reflection, pipe.nominalRadiusMm(), p.seed),
+      debris(p.invert, pipe, p.seed) {
   rig.laserPlane.reset();
   if (params.laser.writePlaneToRig) rig.laserPlane = plane;
   rig.nominalDiameterMm = params.pipe.nominalDiameterMm;
@@ -110,11 +128,18 @@ Simulator::Impl::Impl(const ScenarioParams& p)
   const double shadingScale =
       detail::ringShadingScale(pipe.nominalRadiusMm(), std::abs(params.laser.emitterInRigMm.z()));
   const detail::WallScene scene{caster, bulk, texture};
-  irCameras.emplace(scene, laser, noise, params.imaging, shadingScale, params.seed);
+  detail::IrEffects effects;
+  effects.speckle = &speckle;
+  effects.glare = &glare;
+  effects.debris = &debris;
+  effects.bloom = params.bloom;
+  effects.reflection = params.reflection;
+  irCameras.emplace(scene, laser, noise, params.imaging, shadingScale, params.seed, effects);
   irCameras->reserveFor(rays[0]);
   irCameras->reserveFor(rays[1]);
   if (params.imaging.renderRgb) {
-    colourCamera.emplace(rays[2], scene, noise, params.imaging, shadingScale, params.seed);
+    colourCamera.emplace(rays[2], scene, noise, params.imaging, shadingScale, params.seed, &glare,
+                         &debris, params.invert.debrisBgr);
   }
 }
 
@@ -148,9 +173,12 @@ void Simulator::render(std::int64_t frameIndex, FrameSet& frame) {
   frame.encoderCounts = t.encoderCounts;
   frame.left.create(s.rig.left.heightPx, s.rig.left.widthPx, CV_8UC1);
   frame.right.create(s.rig.right.heightPx, s.rig.right.widthPx, CV_8UC1);
-  s.irCameras->render(s.rays[0], detail::kLeftNoise, frameIndex, t.pipeFromRig, t.laserOn,
+  s.irCameras->render(s.rays[0],
+                      {detail::kLeftNoise, frameIndex, t.pipeFromRig, t.laserOn, t.ringAxialMm},
                       frame.left);
-  s.irCameras->render(s.rays[1], detail::kRightNoise, frameIndex, t.pipeFromRigAtRight, t.laserOn,
+  s.irCameras->render(s.rays[1],
+                      {detail::kRightNoise, frameIndex, t.pipeFromRigAtRight, t.laserOn,
+                       s.ringAxialMm(t.pipeFromRigAtRight)},
                       frame.right);
   if (s.colourCamera && t.rgbFresh) {
     frame.rgb.create(s.rig.rgb.heightPx, s.rig.rgb.widthPx, CV_8UC3);
@@ -239,7 +267,70 @@ bool Simulator::Impl::imagedBy(int camera, const Eigen::Vector3d& inRigMm,
   const Eigen::Vector3d toPoint = inPipeMm - centre;
   const double length = toPoint.norm();
   const detail::Hit hit = caster.cast(centre, toPoint / length);
-  return hit.surface == detail::Surface::Wall && std::abs(hit.t - length) < 1e-3;
+  if (!(hit.surface == detail::Surface::Wall && std::abs(hit.t - length) < 1e-3)) return false;
+  // Nor behind a stone.
+  double t = 0.0;
+  return debris.intersect(centre, toPoint / length, 0.0, length - 1e-3, t) < 0;
+}
+
+void Simulator::Impl::markLight(TrueRingPoint& point,
+                                const geometry::RigidTransform& pipeFromRig) const {
+  detail::Hit hit;
+  hit.surface = detail::Surface::Wall;
+  hit.pointPipe = point.inPipeMm;
+  caster.finishWallHit(hit);
+  point.laserPeakDn = laser.peakRadiance(hit, pipeFromRig.inverse());
+  // The wall under the stripe: black plus the ambient at the ring, the texture at its brightest.
+  const ImagingParams& im = params.imaging;
+  const double wallDn = im.blackLevelDn + im.ambientDn * (1.0 + im.textureContrast);
+  const double clipDn = params.bloom.fullWellDn > 0.0
+                            ? std::min(255.0, im.blackLevelDn + params.bloom.fullWellDn)
+                            : 255.0;
+  point.saturated = point.laserPeakDn + wallDn >= clipDn;
+  // Other lit surfaces near the point: the water's chord (where the ring meets the surface) and
+  // stones, within the sheet's reach plus a margin for the image window (~4 mm at the ring).
+  const double nearMm = 4.5 * params.imaging.laserSigmaMm + 4.0;
+  if (const std::optional<double> waterY = pipe.waterSurfaceYMm()) {
+    point.crowded = point.crowded || std::abs(point.inPipeMm.y() - *waterY) < nearMm;
+  }
+  for (const DebrisStone& stone : debris.stones()) {
+    point.crowded =
+        point.crowded || (point.inPipeMm - stone.centreMm).norm() < stone.radiusMm + nearMm;
+  }
+  if (debris.active()) {
+    // A stone between the emitter and the point takes the sheet's light.
+    const Eigen::Vector3d emitter = pipeFromRig * params.laser.emitterInRigMm;
+    const Eigen::Vector3d toPoint = point.inPipeMm - emitter;
+    const double length = toPoint.norm();
+    double t = 0.0;
+    point.shadowed = debris.intersect(emitter, toPoint / length, 0.0, length - 1e-3, t) >= 0;
+    if (point.shadowed) {
+      point.visibleLeft = false;
+      point.visibleRight = false;
+    }
+  }
+}
+
+void Simulator::Impl::markBloom(std::vector<TrueRingPoint>& points) const {
+  if (!(params.bloom.fullWellDn > 0.0)) return;
+  // Spilt charge runs up to max_spread_px along a column, the halo 3 sigma around: a point
+  // within that of a clipped point's pixel may have received some.
+  const double alongPx = params.bloom.maxSpreadPx + 2.0;
+  const double acrossPx = std::ceil(3.0 * params.bloom.haloSigmaPx) + 2.0;
+  std::vector<std::size_t> clipped;
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    if (points[k].saturated) clipped.push_back(k);
+  }
+  for (TrueRingPoint& point : points) {
+    for (const std::size_t k : clipped) {
+      for (const bool left : {true, false}) {
+        const Eigen::Vector2d d =
+            left ? point.leftPixel - points[k].leftPixel : point.rightPixel - points[k].rightPixel;
+        const bool column = std::abs(d.x()) <= acrossPx && std::abs(d.y()) <= alongPx;
+        if (column || d.norm() <= acrossPx) point.saturated = true;
+      }
+    }
+  }
 }
 
 std::vector<TrueRingPoint> Simulator::trueRingPoints(std::int64_t frameIndex, int count) const {
@@ -250,6 +341,14 @@ std::vector<TrueRingPoint> Simulator::trueRingPoints(std::int64_t frameIndex, in
   const geometry::RigidTransform leftPose = s.clock.left(frameIndex).pipeFromRig;
   const geometry::RigidTransform rightPose = s.clock.right(frameIndex).pipeFromRig;
   const bool together = s.params.timing.rightOffsetMs == 0.0;
+  // The mirror ring of this exposure, to flag the points it passes near.
+  std::optional<detail::MirrorSheet> mirror;
+  if (s.params.reflection.wetClockFromDeg != s.params.reflection.wetClockToDeg ||
+      s.params.reflection.waterMirror) {
+    mirror.emplace(s.caster, s.laser, s.params.reflection);
+    if (mirror->active()) mirror->build(leftPose);
+  }
+  const double mirrorReachMm = 4.5 * s.params.imaging.laserSigmaMm + 3.0;
   for (int k = 0; k < count; ++k) {
     const double clockDeg = 360.0 * k / count;
     TrueRingPoint point = s.ringPointOnWall(clockDeg, leftPose);
@@ -266,9 +365,86 @@ std::vector<TrueRingPoint> Simulator::trueRingPoints(std::int64_t frameIndex, in
       point.visibleRight = !atRight.underWater && s.imagedBy(1, atRight.inRigMm, atRight.inPipeMm,
                                                              rightPose, point.rightPixel);
     }
+    s.markLight(point, leftPose);
+    if (mirror && mirror->active()) {
+      point.reflected = mirror->distanceMm(point.inPipeMm) < mirrorReachMm;
+    }
     points.push_back(point);
   }
+  s.markBloom(points);
   return points;
+}
+
+std::vector<MirrorRingPoint> Simulator::mirrorRing(std::int64_t frameIndex) const {
+  const Impl& s = *impl_;
+  std::vector<MirrorRingPoint> points;
+  detail::MirrorSheet mirror(s.caster, s.laser, s.params.reflection);
+  if (!mirror.active()) return points;
+  mirror.build(s.clock.left(frameIndex).pipeFromRig);
+  for (const detail::MirrorSheet::Sample& sample : mirror.samples()) {
+    if (!sample.valid) continue;
+    points.push_back({sample.reflectedAtMm, sample.landsAtMm, sample.fresnel, sample.peakDn});
+  }
+  return points;
+}
+
+const std::vector<GlarePatch>& Simulator::glarePatches() const {
+  return impl_->glare.patches();
+}
+
+const std::vector<DebrisStone>& Simulator::debris() const {
+  return impl_->debris.stones();
+}
+
+std::optional<WaterLine> Simulator::waterLine(std::int64_t frameIndex) const {
+  const Impl& s = *impl_;
+  const std::optional<double> surface = s.pipe.waterSurfaceYMm();
+  if (!surface) return std::nullopt;
+  // The sheet's centre plane meets the water's: z(x) on the line y = surface; its ends where
+  // it meets the wall (bisection on each side of the centre).
+  const geometry::RigidTransform pose = s.clock.left(frameIndex).pipeFromRig;
+  const Eigen::Vector3d n = pose.rotation * s.plane.normal;
+  const double d = s.plane.offset - n.dot(pose.translation);
+  const double y = *surface;
+  const auto onLine = [&](double x) {
+    return Eigen::Vector3d(x, y, -(d + n.x() * x + n.y() * y) / n.z());
+  };
+  const auto outside = [&](double x) {
+    const Eigen::Vector3d p = onLine(x);
+    const double clockDeg = std::atan2(p.x(), -p.y()) * 180.0 / std::numbers::pi;
+    return std::hypot(p.x(), p.y()) > s.pipe.wallRadiusMm(clockDeg, p.z());
+  };
+  WaterLine line;
+  line.surfaceYMm = y;
+  for (const double side : {-1.0, 1.0}) {
+    double inside = 0.0;
+    double beyond = side * s.pipe.nominalRadiusMm() * 1.5;
+    for (int iteration = 0; iteration < 80; ++iteration) {
+      const double mid = 0.5 * (inside + beyond);
+      (outside(mid) ? beyond : inside) = mid;
+    }
+    (side < 0.0 ? line.fromPipeMm : line.toPipeMm) = onLine(0.5 * (inside + beyond));
+  }
+  const geometry::RigidTransform rigFromPipe = pose.inverse();
+  line.fromRigMm = rigFromPipe * line.fromPipeMm;
+  line.toRigMm = rigFromPipe * line.toPipeMm;
+  return line;
+}
+
+const std::vector<RingSector>& Simulator::ringSectors() const {
+  return impl_->sectors;
+}
+
+double Simulator::laserProfileDn(double clockDeg) const {
+  return impl_->laser.profileDn(clockDeg);
+}
+
+double Simulator::emitterClockDeg(const Eigen::Vector3d& pointInRigMm) const {
+  return 360.0 * impl_->laser.emitterClockTurns(pointInRigMm);
+}
+
+double Simulator::speckleGrainPx() const {
+  return impl_->speckle.grainPx();
 }
 
 std::vector<MotionEventTruth> Simulator::motionEvents() const {

@@ -21,6 +21,12 @@ list(APPEND PIPESCAN_CORE_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/gaussian_blur.cpp
   ${CMAKE_CURRENT_LIST_DIR}/ir_camera_renderer.cpp
   ${CMAKE_CURRENT_LIST_DIR}/laser_sheet.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/laser_speckle.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/debris.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/glare_patches.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/mirror_sheet.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/ring_sectors.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/sensor_bloom.cpp
   ${CMAKE_CURRENT_LIST_DIR}/sensor_noise.cpp
   ${CMAKE_CURRENT_LIST_DIR}/wall_texture.cpp
   # The composition, and RUN directories with their ground truth.
@@ -39,6 +45,17 @@ set_source_files_properties(${CMAKE_CURRENT_LIST_DIR}/bulk_wall_caster.cpp
                             ${CMAKE_CURRENT_LIST_DIR}/gaussian_blur.cpp
                             ${CMAKE_CURRENT_LIST_DIR}/ir_camera_renderer.cpp
                             ${CMAKE_CURRENT_LIST_DIR}/laser_sheet.cpp
+                            ${CMAKE_CURRENT_LIST_DIR}/laser_speckle.cpp
+                            ${CMAKE_CURRENT_LIST_DIR}/debris.cpp
+                            ${CMAKE_CURRENT_LIST_DIR}/glare_patches.cpp
+                            ${CMAKE_CURRENT_LIST_DIR}/mirror_sheet.cpp
+                            ${CMAKE_CURRENT_LIST_DIR}/sensor_bloom.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/laser_speckle.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/debris.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/glare_patches.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/mirror_sheet.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/ring_sectors.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/sensor_bloom.cpp
                             ${CMAKE_CURRENT_LIST_DIR}/sensor_noise.cpp
                             ${CMAKE_CURRENT_LIST_DIR}/simulator.cpp
                             ${CMAKE_CURRENT_LIST_DIR}/wall_ray_caster.cpp

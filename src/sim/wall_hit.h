@@ -11,7 +11,7 @@
 namespace pipescan::sim::detail {
 
 /// The surface a ray ends on.
-enum class Surface { None, Wall, Water };
+enum class Surface { None, Wall, Water, Debris };
 
 /// A ray's first intersection (pipe frame). Plain value type.
 struct Hit {

@@ -2,6 +2,7 @@
 
 // Helpers shared by the sim module's tests.
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -45,6 +46,42 @@ inline Eigen::Vector2d ringNormal(const std::vector<Eigen::Vector2d>& pixels, st
   const std::size_t n = pixels.size();
   const Eigen::Vector2d tangent = pixels[(k + 1) % n] - pixels[(k + n - 1) % n];
   return Eigen::Vector2d(-tangent.y(), tangent.x()).normalized();
+}
+
+/// The laser stripe across the ring at one true point: the laser-on minus laser-off image
+/// sampled along the ring's normal.
+struct StripeCut {
+  double centroidPx = 0.0;  ///< Intensity centroid along the normal from the point, px.
+  double integral = 0.0;    ///< Sum of the samples (1 px apart), DN px.
+  double peak = 0.0;        ///< Largest sample, DN.
+};
+
+/// Samples `difference` (CV_32F) at `pixel` + s `normal` for s in [-halfPx, halfPx] in
+/// `stepPx` steps (negative values clipped to 0 for the centroid).
+inline StripeCut cutAcross(const cv::Mat& difference, const Eigen::Vector2d& pixel,
+                           const Eigen::Vector2d& normal, double halfPx = 6.0,
+                           double stepPx = 0.05) {
+  StripeCut cut;
+  double weight = 0.0;
+  double moment = 0.0;
+  for (double s = -halfPx; s <= halfPx + 1e-9; s += stepPx) {
+    const Eigen::Vector2d at = pixel + s * normal;
+    const double value = bilinear(difference, at.x(), at.y());
+    cut.integral += value * stepPx;
+    cut.peak = std::max(cut.peak, value);
+    weight += std::max(0.0, value);
+    moment += std::max(0.0, value) * s;
+  }
+  cut.centroidPx = weight > 0.0 ? moment / weight : 1e9;
+  return cut;
+}
+
+/// laserOn - laserOff as CV_32F.
+inline cv::Mat laserDifference(const cv::Mat& laserOn, const cv::Mat& laserOff) {
+  cv::Mat on, off;
+  laserOn.convertTo(on, CV_32F);
+  laserOff.convertTo(off, CV_32F);
+  return on - off;
 }
 
 }  // namespace pipescan::sim::testing

@@ -48,6 +48,41 @@ struct MotionEventTruth {
   double backMm = 0.0;      ///< Reversals: how far it backed up.
 };
 
+/// A point of the mirror ring (Simulator::mirrorRing): where a ray of the sheet mirrors on a wet
+/// wall or water and where it lands on the wall. Pipe frame. Plain value type.
+struct MirrorRingPoint {
+  Eigen::Vector3d reflectedAtMm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d landsAtMm = Eigen::Vector3d::Zero();
+  double fresnel = 0.0;  ///< Share of the sheet mirrored there (Fresnel x the wet taper).
+  double peakDn = 0.0;   ///< The mirror light's peak at the landing point before its surface's
+                         ///< reflectance, DN (as TrueRingPoint::laserPeakDn).
+};
+
+/// A wet patch of the wall that glares (truth.yaml glare_patches). Plain value type.
+struct GlarePatch {
+  double clockDeg = 0.0;  ///< Centre, pipe-frame clock.
+  double axialMm = 0.0;   ///< Centre, pipe-frame z.
+  double radiusMm = 0.0;  ///< Arc length at the nominal radius to where the film ends.
+};
+
+/// A stone or lump of deposit on the invert (truth.yaml debris): a sphere resting on the wall,
+/// partly sunk into it. Pipe frame. Plain value type.
+struct DebrisStone {
+  Eigen::Vector3d centreMm = Eigen::Vector3d::Zero();
+  double radiusMm = 0.0;
+  double clockDeg = 0.0;  ///< Where it rests, pipe-frame clock.
+};
+
+/// Where the sheet's centre plane meets standing water: a straight chord at the surface,
+/// between its ends on the wall. Plain value type.
+struct WaterLine {
+  double surfaceYMm = 0.0;                               ///< Pipe-frame y (down) of the surface.
+  Eigen::Vector3d fromPipeMm = Eigen::Vector3d::Zero();  ///< End at the wall, left (-x) side.
+  Eigen::Vector3d toPipeMm = Eigen::Vector3d::Zero();    ///< End at the wall, right side.
+  Eigen::Vector3d fromRigMm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d toRigMm = Eigen::Vector3d::Zero();
+};
+
 /// A true point of the laser ring: the sheet's centre plane meets the wall. Plain value type.
 struct TrueRingPoint {
   double clockDeg = 0.0;  ///< Pipe-frame clock about the axis, degrees.
@@ -64,6 +99,19 @@ struct TrueRingPoint {
   /// The point at the same pipe clock when the right camera exposes (inPipeMm unless
   /// timing.right_offset_ms moves the sheet in between).
   Eigen::Vector3d inPipeAtRightMm = Eigen::Vector3d::Zero();
+  /// The sheet's peak radiance there before blur, speckle and noise (the projector's profile x
+  /// R / distance from the emitter x the cosine x the reflectance), DN.
+  double laserPeakDn = 0.0;
+  /// The stripe clips there (its peak plus the wall's radiance reaches 255 DN or the full
+  /// well), or the blooming of a clipped stretch reaches it in either image.
+  bool saturated = false;
+  /// A reflection of the sheet (the mirror ring) lies within reach of the point on the wall.
+  bool reflected = false;
+  /// Debris on the invert stands between the emitter and the point: the sheet does not light it.
+  bool shadowed = false;
+  /// Another surface the sheet lights lies within reach of the point (the water's chord near
+  /// where it meets the wall, a stone beside it): its light falls within the stripe's window.
+  bool crowded = false;
 };
 
 }  // namespace pipescan::sim

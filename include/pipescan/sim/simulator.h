@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "pipescan/common/frame_set.h"
@@ -50,6 +51,26 @@ class Simulator {
 
   /// The crawler's stops and reversals, in time order.
   std::vector<MotionEventTruth> motionEvents() const;
+
+  /// The mirror ring of frame `frameIndex` (left exposure), its valid samples in steps of the
+  /// sheet's clock; empty without a wet wall or a water mirror.
+  std::vector<MirrorRingPoint> mirrorRing(std::int64_t frameIndex) const;
+  /// The wet patches that glare, drawn from the seed.
+  const std::vector<GlarePatch>& glarePatches() const;
+  /// The stones on the invert, drawn from the seed.
+  const std::vector<DebrisStone>& debris() const;
+  /// Where the sheet meets the water surface in frame `frameIndex` (left exposure): a straight
+  /// chord between the walls; nullopt in a dry pipe.
+  std::optional<WaterLine> waterLine(std::int64_t frameIndex) const;
+  /// The ring's dim and bright sectors: ring.sectors and those drawn from the seed.
+  const std::vector<RingSector>& ringSectors() const;
+  /// The projector's peak radiance profile (smooth harmonics x sectors) at rig clock `clockDeg`
+  /// about the emitter, DN (truth.yaml ring_peak_dn samples it every degree).
+  double laserProfileDn(double clockDeg) const;
+  /// Rig clock about the emitter (degrees, [0, 360)) of a rig-frame point.
+  double emitterClockDeg(const Eigen::Vector3d& pointInRigMm) const;
+  /// The speckle grain's Airy diameter on the sensor, px.
+  double speckleGrainPx() const;
 
  private:
   struct Impl;
