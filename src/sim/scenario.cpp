@@ -68,6 +68,165 @@ ScenarioParams base(const std::string& name, const std::string& rigName) {
   return params;
 }
 
+// The paper's artificial defects (defects_300), the pipe most of the real-world scenarios use.
+std::vector<Defect> paperDefects() {
+  return {patch(380.0, 60.0, 40.0, 20.0, 4.0, -3.0), patch(460.0, 250.0, 50.0, 24.0, 6.0, -10.0),
+          round(530.0, 150.0, 20.0, 2.0, 3.0)};
+}
+
+// Every effect on the ring at once, magnitudes from the physics (docs/simulator.md):
+ScenarioParams realPipe(const std::string& name) {
+  ScenarioParams p = base(name, "standard_300");
+  p.description =
+      "a wet, dirty 300 mm PVC sewer with the paper's defects: a ring 20x uneven (dim and "
+      "blooming hot sectors), speckle, a mirror ring off the wet invert, glare, 20 mm of water "
+      "with debris; the laser plane not in rig.yaml; colour at half rate";
+  p.pipe.defects = paperDefects();
+  p.pipe.look.stainAmount = 0.45;
+  p.motion.offsetRightMm = 12.0;
+  p.motion.offsetDownMm = -6.0;
+  p.motion.rollDeg = 2.0;
+  // A dot laser off its cone mirror's axis: low harmonics of 15:1, a sector dimmed by dirt on
+  // the window and a wet, glossy one (20:1 over the ring for seed 1); the hot parts far above
+  // the 8-bit range.
+  p.imaging.laserPeakMinDn = 24.0;
+  p.imaging.laserPeakMaxDn = 360.0;
+  p.imaging.laserAlbedoContrast = 0.15;
+  p.ring.sectors = {{205.0, 240.0, 0.55}, {35.0, 65.0, 1.6}};
+  p.ring.sectorEdgeDeg = 6.0;
+  // Full well a little above the ADC's range (gain set so 255 DN is ~85 % of it).
+  p.bloom = {300.0, 0.5, 40, 0.05, 4.0};
+  // A multimode 850 nm diode, f/2.4 and 3 um pixels: partly developed speckle.
+  p.speckle = {0.35, 850.0, 2.4, 3.0, 0.5};
+  // The lower half wet from the flow, the wall dirty (diffuse 0.3): a mirror ring of ~7 % and
+  // of the water's chord; wet patches glare under the cameras' lights.
+  p.reflection.wallReflectance = 0.3;
+  p.reflection.wetClockFromDeg = 100.0;
+  p.reflection.wetClockToDeg = 260.0;
+  p.reflection.waterMirror = true;
+  p.reflection.glarePatchCount = 12;
+  p.reflection.glareAxialFromMm = 0.0;
+  p.reflection.glareAxialToMm = 700.0;
+  p.reflection.glareRadiusMinMm = 30.0;
+  p.reflection.glareRadiusMaxMm = 90.0;
+  p.reflection.glareFilmReflectance = 0.02;
+  p.reflection.glareRoughnessDeg = 25.0;
+  p.harsh.waterDepthMm = 20.0;
+  p.invert.debrisCount = 8;
+  p.invert.debrisAxialFromMm = 330.0;
+  p.invert.debrisAxialToMm = 640.0;
+  p.invert.debrisRadiusMinMm = 4.0;
+  p.invert.debrisRadiusMaxMm = 10.0;
+  p.invert.debrisSpreadDeg = 30.0;
+  p.timing.rgbFps = 15.0;
+  p.timing.rgbOffsetMs = 11.0;
+  return p;
+}
+
+// A long run for odometry: the wheels slip 15 % over a metre, the crawler side-slips, stops
+// twice and backs up once; pipe joints every metre to check the distance against.
+ScenarioParams slipRun(const std::string& name) {
+  ScenarioParams p = base(name, "standard_300");
+  p.description =
+      "5 m of 300 mm pipe at 50 mm/s: 15 % wheel slip from 2 to 3 m, side-slip up to 2 deg, "
+      "stops at 1.2 m (3 s) and 3.6 m (2 s), a 300 mm reversal at 2.6 m, joints every metre";
+  for (const double z : {1300.0, 2300.0, 3300.0, 4300.0, 5300.0}) {
+    p.pipe.defects.push_back(band(z, 6.0, 2.0, 1.5));  // the joint's gap
+  }
+  p.pipe.defects.push_back(patch(2800.0, 90.0, 40.0, 20.0, 4.0, -3.0));
+  p.motion.speedMmPerS = 50.0;
+  p.motion.slipStretches = {{2000.0, 3000.0, 0.15}};
+  p.motion.slipNoiseMmPerSqrtM = 1.0;
+  p.motion.sideSlipDeg = 2.0;
+  p.motion.sideSlipPeriodMm = 2500.0;
+  p.motion.stops = {{1200.0, 3.0}, {3600.0, 2.0}};
+  p.motion.reversals = {{2600.0, 300.0}};
+  p.motion.vibrationMm = 0.05;
+  p.motion.vibrationDeg = 0.03;
+  p.motion.vibrationHz = 20.0;
+  // 5000 mm at 50 mm/s, 5 s standing, 600 mm backing up and coming back: 117 s.
+  p.frameCount = 3510;
+  return p;
+}
+
+ScenarioParams obliqueOval(const std::string& name) {
+  ScenarioParams p = base(name, "standard_300");
+  p.description =
+      "crawler yawed 3 deg and pitched -2 deg in a 3 % oval 300 mm pipe, side-slipping up to "
+      "2 deg";
+  p.pipe.ovalityPct = 3.0;
+  p.pipe.ovalityAxisDeg = 90.0;
+  p.motion.offsetRightMm = -5.0;
+  p.motion.offsetDownMm = 4.0;
+  p.motion.yawDeg = 3.0;
+  p.motion.pitchDeg = -2.0;
+  p.motion.rollDeg = 6.0;
+  p.motion.sideSlipDeg = 2.0;
+  p.motion.sideSlipPeriodMm = 1200.0;
+  return p;
+}
+
+ScenarioParams pittedPipe(const std::string& name) {
+  ScenarioParams p = base(name, "wide_600");
+  p.description =
+      "600 mm cast-iron pipe: 160 corrosion pits 1-6 mm deep and 2-5 mm wide, a broad 1 mm "
+      "deep material loss; wide lens";
+  p.pipe.nominalDiameterMm = 600.0;
+  p.pipe.ovalityPct = 0.5;
+  p.pipe.ovalityAxisDeg = 80.0;
+  p.pipe.defects = {patch(650.0, 150.0, 200.0, 70.0, 40.0, 1.0)};
+  p.pipe.corrosion = {160, 480.0, 900.0, 1.0, 6.0, 1.0, 2.5};
+  p.pipe.look.baseBgr = Eigen::Vector3d(70.0, 82.0, 96.0);
+  p.pipe.look.stainAmount = 0.35;
+  p.pipe.look.rustAmount = 0.55;
+  p.motion.offsetRightMm = -10.0;
+  p.motion.offsetDownMm = 30.0;
+  p.motion.rollDeg = -3.0;
+  p.imaging.ambientDn = 18.0;
+  return p;
+}
+
+ScenarioParams wetDebris(const std::string& name) {
+  ScenarioParams p = base(name, "standard_300");
+  p.description =
+      "300 mm sewer with 45 mm of turbid water mirroring the sheet, stones and lumps on the "
+      "invert, a wet lower wall";
+  p.pipe.look.stainAmount = 0.5;
+  p.motion.offsetDownMm = -15.0;
+  p.harsh.waterDepthMm = 45.0;
+  p.invert.waterLaserAlbedo = 1.2;
+  p.invert.debrisCount = 20;
+  p.invert.debrisAxialFromMm = 300.0;
+  p.invert.debrisAxialToMm = 700.0;
+  p.invert.debrisRadiusMinMm = 3.0;
+  p.invert.debrisRadiusMaxMm = 14.0;
+  p.invert.debrisSpreadDeg = 40.0;
+  p.reflection.wallReflectance = 0.2;
+  p.reflection.wetClockFromDeg = 120.0;
+  p.reflection.wetClockToDeg = 240.0;
+  p.reflection.waterMirror = true;
+  return p;
+}
+
+ScenarioParams shakyCrawler(const std::string& name) {
+  ScenarioParams p = base(name, "standard_300");
+  p.description =
+      "the paper's defects seen by a shaking crawler (0.3 mm, 0.15 deg rms at 30 Hz) whose "
+      "right camera exposes 5 ms after the left and whose colour camera runs at 15 fps on its "
+      "own clock";
+  p.pipe.defects = paperDefects();
+  p.motion.offsetRightMm = 12.0;
+  p.motion.offsetDownMm = -6.0;
+  p.motion.rollDeg = 2.0;
+  p.motion.vibrationMm = 0.3;
+  p.motion.vibrationDeg = 0.15;
+  p.motion.vibrationHz = 30.0;
+  p.timing.rightOffsetMs = 5.0;
+  p.timing.rgbFps = 15.0;
+  p.timing.rgbOffsetMs = 23.0;
+  return p;
+}
+
 }  // namespace
 
 std::vector<std::string> rigNames() {
@@ -109,7 +268,9 @@ geometry::Rig makeRig(const std::string& name, LaserParams* laser) {
 }
 
 std::vector<std::string> scenarioNames() {
-  return {"clean_300", "defects_300", "tilted_oval_300", "corroded_600", "harsh_300"};
+  return {"clean_300", "defects_300",    "tilted_oval_300", "corroded_600",
+          "harsh_300", "real_300",       "slip_5m",         "oblique_oval_300",
+          "pits_600",  "wet_debris_300", "shaky_300"};
 }
 
 ScenarioParams makeScenario(const std::string& name) {
@@ -124,9 +285,7 @@ ScenarioParams makeScenario(const std::string& name) {
     params.description =
         "300 mm pipe with the paper's artificial defects (3 mm and 10 mm protrusions, a 3 mm "
         "deep hole) and a lateral offset";
-    params.pipe.defects = {patch(380.0, 60.0, 40.0, 20.0, 4.0, -3.0),
-                           patch(460.0, 250.0, 50.0, 24.0, 6.0, -10.0),
-                           round(530.0, 150.0, 20.0, 2.0, 3.0)};
+    params.pipe.defects = paperDefects();
     params.motion.offsetRightMm = 12.0;
     params.motion.offsetDownMm = -6.0;
     params.motion.rollDeg = 2.0;
@@ -197,10 +356,82 @@ ScenarioParams makeScenario(const std::string& name) {
     params.harsh.laserOffFrames = {37, 38, 39, 120, 211};
     return params;
   }
+  if (name == "real_300") return realPipe(name);
+  if (name == "slip_5m") return slipRun(name);
+  if (name == "oblique_oval_300") return obliqueOval(name);
+  if (name == "pits_600") return pittedPipe(name);
+  if (name == "wet_debris_300") return wetDebris(name);
+  if (name == "shaky_300") return shakyCrawler(name);
   std::string valid;
   for (const auto& known : scenarioNames()) valid += " " + known;
   throw InputError("unknown scenario '" + name + "' (valid:" + valid + ")");
 }
+
+namespace {
+
+// One line naming a scenario's effects beyond version 1, for --help.
+std::string effectsSummary(const ScenarioParams& p) {
+  std::string text = "effects:";
+  char part[160];
+  const auto add = [&text](const char* piece) { text += std::string(" ") + piece + ";"; };
+  if (!p.ring.sectors.empty() || p.ring.sectorCount > 0) {
+    std::snprintf(part, sizeof part, "ring sectors %zu + %d drawn", p.ring.sectors.size(),
+                  p.ring.sectorCount);
+    add(part);
+  }
+  if (p.bloom.fullWellDn > 0.0) {
+    std::snprintf(part, sizeof part, "blooming (full well %.0f DN)", p.bloom.fullWellDn);
+    add(part);
+  }
+  if (p.speckle.contrast > 0.0) {
+    std::snprintf(part, sizeof part, "speckle %.2f", p.speckle.contrast);
+    add(part);
+  }
+  if (p.reflection.wetClockFromDeg != p.reflection.wetClockToDeg || p.reflection.waterMirror) {
+    std::snprintf(part, sizeof part, "mirror ring (wet %.0f-%.0f deg%s)",
+                  p.reflection.wetClockFromDeg, p.reflection.wetClockToDeg,
+                  p.reflection.waterMirror ? ", water" : "");
+    add(part);
+  }
+  if (p.reflection.glarePatchCount > 0) {
+    std::snprintf(part, sizeof part, "%d glare patches", p.reflection.glarePatchCount);
+    add(part);
+  }
+  if (p.invert.debrisCount > 0) {
+    std::snprintf(part, sizeof part, "%d stones", p.invert.debrisCount);
+    add(part);
+  }
+  if (!p.motion.slipStretches.empty()) {
+    std::snprintf(part, sizeof part, "%zu slip stretches", p.motion.slipStretches.size());
+    add(part);
+  }
+  if (p.motion.sideSlipDeg != 0.0) {
+    std::snprintf(part, sizeof part, "side-slip %.1f deg", p.motion.sideSlipDeg);
+    add(part);
+  }
+  if (!p.motion.stops.empty() || !p.motion.reversals.empty()) {
+    std::snprintf(part, sizeof part, "%zu stops, %zu reversals", p.motion.stops.size(),
+                  p.motion.reversals.size());
+    add(part);
+  }
+  if (p.motion.vibrationMm > 0.0 || p.motion.vibrationDeg > 0.0) {
+    std::snprintf(part, sizeof part, "vibration %.2f mm %.2f deg at %.0f Hz", p.motion.vibrationMm,
+                  p.motion.vibrationDeg, p.motion.vibrationHz);
+    add(part);
+  }
+  if (p.timing.rightOffsetMs != 0.0) {
+    std::snprintf(part, sizeof part, "right exposure +%.1f ms", p.timing.rightOffsetMs);
+    add(part);
+  }
+  if (p.timing.rgbFps > 0.0) {
+    std::snprintf(part, sizeof part, "colour at %.1f fps", p.timing.rgbFps);
+    add(part);
+  }
+  if (!text.empty() && text.back() == ';') text.pop_back();
+  return text;
+}
+
+}  // namespace
 
 bool hasCrawlerEffects(const MotionParams& m) {
   const MotionParams defaults;
@@ -236,6 +467,7 @@ std::string scenarioHelp() {
                   p.harsh.ghostRelativeIntensity, p.harsh.laserOffFrames.size(),
                   p.laser.writePlaneToRig ? "yes" : "no", static_cast<long long>(p.frameCount));
     text << line;
+    if (hasExtendedEffects(p)) text << "      " << effectsSummary(p) << "\n";
   }
   text << R"(
 Override file (--params FILE, OpenCV FileStorage YAML; every key optional; see docs/simulator.md):
@@ -258,6 +490,25 @@ Override file (--params FILE, OpenCV FileStorage YAML; every key optional; see d
            rgb_read_noise_dn, rgb_gain_dn_per_electron
   harsh:   water_depth_mm, ghost_relative_intensity, ghost_offset_mm, ghost_clock_from_deg,
            ghost_clock_to_deg, laser_off_frames [i, j, ...]
+Real-world effects (every one off by default; physics and ranges in docs/simulator.md):
+  motion:  side_slip_deg (-5..5), side_slip_period_mm,
+           slip_stretches: [ {from_mm, to_mm, over_read (0..1: encoder / true - 1)}, ... ],
+           stops: [ {at_mm, duration_s}, ... ], reversals: [ {at_mm, back_mm}, ... ],
+           vibration_mm (0..2 rms), vibration_deg (0..1 rms), vibration_hz (1..500)
+  ring:    sectors: [ {clock_from_deg, clock_to_deg, gain (0.05..20)}, ... ], sector_count,
+           sector_gain_min, sector_gain_max, sector_width_min_deg, sector_width_max_deg,
+           sector_edge_deg                              (rig clock about the emitter)
+  bloom:   full_well_dn (0: off, 100..5000), spill_fraction, max_spread_px, halo_fraction,
+           halo_sigma_px
+  speckle: contrast (0..1), wavelength_nm, f_number, pixel_pitch_um, decorrelation_mm
+  reflection: wall_reflectance (diffuse, 0.02..1), wet_clock_from_deg, wet_clock_to_deg,
+           water_mirror 0|1, glare_patch_count, glare_axial_from_mm, glare_axial_to_mm,
+           glare_radius_min_mm, glare_radius_max_mm, glare_film_reflectance (F0, 0..0.2),
+           glare_roughness_deg (2..45)
+  invert:  water_laser_albedo, debris_count, debris_axial_from_mm, debris_axial_to_mm,
+           debris_radius_min_mm, debris_radius_max_mm, debris_spread_deg,
+           debris_sunk_fraction, debris_albedo, debris_bgr [b, g, r]
+  timing:  right_offset_ms (-10..10), rgb_fps (0: with every set; 0.5..240), rgb_offset_ms
 )";
   return text.str();
 }
