@@ -241,9 +241,11 @@ TEST_CASE(
     CHECK(log.find("behind by") == std::string::npos);
   }
   SECTION("one message a second: the station says it is behind, by about as much as it is") {
+    // Long enough that, on a busy machine whose daemon starts late, a few messages queue up:
+    // the n-th message handled is about n - 1 s old.
     ChildProcess station(builtProgram("src/app/pipescan"),
                          {"station", "--connect", "ipc://" + (dir / "tether").string(), "--out",
-                          (dir / "OUT").string(), "--duration-s", "8"},
+                          (dir / "OUT").string(), "--duration-s", "14"},
                          {{"PIPESCAN_FAULT_STATION_SLOW_MS", "1000"}}, dir / "station.log");
     REQUIRE(station.wait(60s) == 0);
     const std::string log = station.log();
