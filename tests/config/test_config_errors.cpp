@@ -120,9 +120,11 @@ TEST_CASE("a value not in the list names every valid value", "[config]") {
 }
 
 TEST_CASE("the sim scenario must be a built-in one", "[config]") {
-  CHECK(configError("[source.sim]\nscenario = \"defects_30\"\n") ==
-        "test.toml:2:12: source.sim.scenario must be one of \"clean_300\", \"defects_300\", "
-        "\"tilted_oval_300\", \"corroded_600\", \"harsh_300\", got \"defects_30\"");
+  CHECK(
+      configError("[source.sim]\nscenario = \"defects_30\"\n") ==
+      "test.toml:2:12: source.sim.scenario must be one of \"clean_300\", \"defects_300\", "
+      "\"tilted_oval_300\", \"corroded_600\", \"harsh_300\", \"real_300\", \"slip_5m\", "
+      "\"oblique_oval_300\", \"pits_600\", \"wet_debris_300\", \"shaky_300\", got \"defects_30\"");
 }
 
 TEST_CASE("encoder and button lines must not collide", "[config]") {
