@@ -240,6 +240,8 @@ void V4l2FrameSource::deliver(const AssembledSet& set, FrameSet& frame) {
   }
   frame.index = stagingIndex_[static_cast<std::size_t>(set.slot[0])];
   frame.timestampNs = set.timestampNs;
+  // The assembler pairs the colour frame within its tolerance: the set's instant.
+  frame.rgbTimestampNs = frame.rgb.empty() ? 0 : set.timestampNs;
   frame.encoderCounts = encoder_ ? std::llround(encoder_->countsAt(set.timestampNs).counts) : 0;
   ++health_.framesDelivered;
 }

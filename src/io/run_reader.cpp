@@ -191,6 +191,7 @@ std::optional<FrameSet> RunReader::readRow(std::string& problem,
     return std::nullopt;
   }
   rgbTimestampNs.reset();
+  frame.rgbTimestampNs = frame.rgb.empty() ? 0 : frame.timestampNs;
   if (!colourTimestamps_) {
     if (!frame.rgb.empty()) rgbTimestampNs = frame.timestampNs;
     return frame;
@@ -214,6 +215,7 @@ std::optional<FrameSet> RunReader::readRow(std::string& problem,
     return std::nullopt;
   }
   rgbTimestampNs = value;
+  frame.rgbTimestampNs = value;
   return frame;
 }
 

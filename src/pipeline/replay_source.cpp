@@ -64,6 +64,7 @@ SourceStatus ReplayFrameSource::next(FrameSet& frame, std::chrono::nanoseconds t
   } else {
     pending_->rgb.copyTo(frame.rgb);
   }
+  frame.rgbTimestampNs = pending_->rgbTimestampNs;
   lastIndex_ = frame.index;
   lastTimestampNs_ = frame.timestampNs;
   lastCounts_ = frame.encoderCounts;

@@ -124,6 +124,8 @@ SourceStatus SimFrameSource::next(FrameSet& frame, std::chrono::nanoseconds time
     copyInto(slot.frame.left, frame.left);
     copyInto(slot.frame.right, frame.right);
     copyInto(slot.frame.rgb, frame.rgb);
+    frame.timestampNs = slot.frame.timestampNs;
+    frame.rgbTimestampNs = slot.frame.rgbTimestampNs;
     frame.index = slot.frame.index;
     frame.encoderCounts = slot.frame.encoderCounts;
     slot.ready = false;
@@ -141,6 +143,8 @@ SourceStatus SimFrameSource::next(FrameSet& frame, std::chrono::nanoseconds time
     copyInto(source.left, frame.left);
     copyInto(source.right, frame.right);
     copyInto(source.rgb, frame.rgb);
+    frame.timestampNs = source.timestampNs;
+    frame.rgbTimestampNs = source.rgbTimestampNs;
     const std::int64_t laps = k / cycle;
     const FrameSet& first = prerendered_.front();
     const FrameSet& last = prerendered_.back();
@@ -158,7 +162,10 @@ SourceStatus SimFrameSource::delivered(FrameSet& frame) {
   // (k / fps) is scenario time, and docs/wire.md promises CLOCK_MONOTONIC. Nothing measured
   // depends on it (distance comes from the encoder counts), so the rings stay those of
   // `pipescan process` on a RUN the simulator wrote; only their capture times differ.
+  // The colour exposure keeps its offset from the IR exposure (a colour camera on its own clock).
+  const std::int64_t colourOffsetNs = frame.rgbTimestampNs - frame.timestampNs;
   frame.timestampNs = monotonicNs();
+  frame.rgbTimestampNs = frame.rgb.empty() ? 0 : frame.timestampNs + colourOffsetNs;
   ++health_.framesDelivered;
   return SourceStatus::Frame;
 }

@@ -183,8 +183,10 @@ void Simulator::render(std::int64_t frameIndex, FrameSet& frame) {
   if (s.colourCamera && t.rgbFresh) {
     frame.rgb.create(s.rig.rgb.heightPx, s.rig.rgb.widthPx, CV_8UC3);
     s.colourCamera->render(t.rgbFrame, t.pipeFromRigAtRgb, frame.rgb);
+    frame.rgbTimestampNs = t.rgbTimestampNs;
   } else {
     frame.rgb.release();
+    frame.rgbTimestampNs = 0;
   }
 }
 

@@ -16,6 +16,9 @@ struct FrameSet {
   cv::Mat left;                    ///< CV_8UC1, raw (distorted) left IR image.
   cv::Mat right;                   ///< CV_8UC1, raw right IR image.
   cv::Mat rgb;                     ///< CV_8UC3 BGR raw colour image; empty when absent.
+  /// Exposure time of `rgb` (monotonic clock, ns): timestampNs for a colour camera triggered
+  /// with the IR pair, its own time for one on its own clock. Meaningless when rgb is empty.
+  std::int64_t rgbTimestampNs = 0;
 };
 
 }  // namespace pipescan
