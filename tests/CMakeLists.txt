@@ -5,10 +5,16 @@ add_library(pipescan_catch_main OBJECT catch_main.cpp)
 target_link_libraries(pipescan_catch_main PUBLIC Catch2::Catch2)
 
 # Test-only helpers (ground-truth scoring, temporary directories) shared by the modules' tests.
-add_library(pipescan_test_support STATIC support/temp_dir.cpp support/notify_socket.cpp)
+add_library(pipescan_test_support STATIC support/temp_dir.cpp support/notify_socket.cpp
+                                         support/scenario_score.cpp)
 target_include_directories(pipescan_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pipescan_test_support PUBLIC pipescan::core Catch2::Catch2)
 pipescan_set_warnings(pipescan_test_support)
+
+# The accuracy figures of simulated runs (the tests assert the bars; this prints them).
+add_executable(pipescan-score support/score_report.cpp)
+target_link_libraries(pipescan-score PRIVATE pipescan_test_support pipescan::core)
+pipescan_set_warnings(pipescan-score)
 
 set(PIPESCAN_CORE_TEST_MODULES common geometry vision profile map io report sim calibration app)
 set(PIPESCAN_RUNTIME_TEST_MODULES wire record config service tether pipeline hardware station daemon)
