@@ -42,7 +42,7 @@ struct Arguments {
 
 // Pre-rendered frames cycled as a source (as SimFrameSource's prerender, rendered once per
 // bench so every run measures the pipeline, not the renderer).
-class CycledFrames final : public pipeline::FrameSource {
+class CycledFrames final : public source::FrameSource {
  public:
   CycledFrames(const std::vector<FrameSet>& frames, const geometry::Rig& rig, int count,
                double pacedFps)
@@ -51,10 +51,10 @@ class CycledFrames final : public pipeline::FrameSource {
   std::string description() const override { return "bench frames"; }
   const geometry::Rig& rig() const override { return rig_; }
   bool realTime() const override { return pacedFps_ > 0; }
-  pipeline::SourceHealth health() const override { return {}; }
+  source::SourceHealth health() const override { return {}; }
 
-  pipeline::SourceStatus next(FrameSet& frame, std::chrono::nanoseconds timeout) override {
-    if (next_ >= count_) return pipeline::SourceStatus::End;
+  source::SourceStatus next(FrameSet& frame, std::chrono::nanoseconds timeout) override {
+    if (next_ >= count_) return source::SourceStatus::End;
     if (pacedFps_ > 0) {
       const auto now = std::chrono::steady_clock::now();
       if (next_ == 0) start_ = now;
@@ -62,7 +62,7 @@ class CycledFrames final : public pipeline::FrameSource {
           start_ + std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 * next_ / pacedFps_));
       if (due - now > timeout) {
         std::this_thread::sleep_for(timeout);
-        return pipeline::SourceStatus::Timeout;
+        return source::SourceStatus::Timeout;
       }
       std::this_thread::sleep_until(due);
     }
@@ -78,7 +78,7 @@ class CycledFrames final : public pipeline::FrameSource {
     frame.timestampNs = next_ * 33'333'333;
     frame.encoderCounts = source.encoderCounts + lap * countsPerLap;
     ++next_;
-    return pipeline::SourceStatus::Frame;
+    return source::SourceStatus::Frame;
   }
 
  private:

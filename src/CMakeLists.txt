@@ -17,9 +17,10 @@ pipescan_set_warnings(pipescan_core)
 
 
 # The daemon's runtime library: threads, tether, recorder, config, service and hardware, on top
-# of the core. Modules: wire (protobuf wire format) -> record (MCAP) -> config (TOML) -> service
-# (systemd) -> tether (ZeroMQ) -> pipeline (threads, pools, sources) -> hardware (V4L2, GPIO).
-set(PIPESCAN_RUNTIME_MODULES wire record config service tether pipeline hardware)
+# of the core. Modules: source (the FrameSource interface, simulated and recorded sources) ->
+# hardware (V4L2, GPIO) -> wire (protobuf wire format) -> record (MCAP) -> config (TOML) -> service
+# (systemd) -> tether (ZeroMQ) -> pipeline (threads, pools, queues).
+set(PIPESCAN_RUNTIME_MODULES source hardware wire record config service tether pipeline)
 set(PIPESCAN_RUNTIME_SOURCES)
 set(PIPESCAN_RUNTIME_PROTOS)
 foreach(module IN LISTS PIPESCAN_RUNTIME_MODULES)

@@ -15,12 +15,10 @@
 
 #include "pipescan/common/input_error.h"
 #include "pipescan/common/log.h"
+#include "pipescan/common/monotonic_clock.h"
 #include "pipescan/hardware/hardware_frame_source.h"
 #include "pipescan/io/rig_file.h"
-#include "pipescan/pipeline/monotonic_clock.h"
 #include "pipescan/pipeline/pipeline.h"
-#include "pipescan/pipeline/replay_source.h"
-#include "pipescan/pipeline/sim_source.h"
 #include "pipescan/pipeline/stage_table.h"
 #include "pipescan/pipeline/tether_sink.h"
 #include "pipescan/record/recorder.h"
@@ -29,6 +27,8 @@
 #include "pipescan/service/stage_supervisor.h"
 #include "pipescan/service/stall_injector.h"
 #include "pipescan/sim/scenario.h"
+#include "pipescan/source/replay_source.h"
+#include "pipescan/source/sim_source.h"
 #include "pipescan/tether/backfill_server.h"
 #include "pipescan/tether/control_server.h"
 #include "pipescan/tether/publisher.h"
@@ -39,9 +39,7 @@ namespace pipescan::daemon {
 
 namespace {
 
-using pipeline::monotonicNs;
-
-std::unique_ptr<pipeline::FrameSource> makeSource(const config::DaemonConfig& config) {
+std::unique_ptr<source::FrameSource> makeSource(const config::DaemonConfig& config) {
   switch (config.source) {
     case config::SourceKind::Sim: {
       sim::ScenarioParams params = sim::makeScenario(config.sim.scenario);
@@ -49,16 +47,16 @@ std::unique_ptr<pipeline::FrameSource> makeSource(const config::DaemonConfig& co
       params.seed = config.sim.seed;
       params.fps = config.sim.fps;
       if (config.sim.frames > 0) params.frameCount = config.sim.frames;
-      return std::make_unique<pipeline::SimFrameSource>(
-          params, pipeline::SimSourceOptions{.paced = config.sim.paced,
-                                             .frames = params.frameCount,
-                                             .prerender = config.sim.prerender,
-                                             .renderThreads = config.sim.renderThreads});
+      return std::make_unique<source::SimFrameSource>(
+          params, source::SimSourceOptions{.paced = config.sim.paced,
+                                           .frames = params.frameCount,
+                                           .prerender = config.sim.prerender,
+                                           .renderThreads = config.sim.renderThreads});
     }
     case config::SourceKind::Replay:
-      return std::make_unique<pipeline::ReplayFrameSource>(
-          config.replay.run, pipeline::ReplaySourceOptions{.realTime = config.replay.realtime,
-                                                           .loop = config.replay.loop});
+      return std::make_unique<source::ReplayFrameSource>(
+          config.replay.run, source::ReplaySourceOptions{.realTime = config.replay.realtime,
+                                                         .loop = config.replay.loop});
     case config::SourceKind::V4l2:
       return hardware::makeHardwareFrameSource(config, io::loadRig(config.scan.rigFile));
   }
@@ -269,7 +267,7 @@ int runDaemon(const config::DaemonConfig& config) {
   PIPESCAN_LOG(Config, Info, "config %s", config.file.c_str());
   PIPESCAN_LOG(Service, Info, "%s", notifier.describe().c_str());
 
-  std::unique_ptr<pipeline::FrameSource> source = makeSource(config);
+  std::unique_ptr<source::FrameSource> source = makeSource(config);
   PIPESCAN_LOG(Daemon, Info, "source: %s", source->description().c_str());
 
   std::unique_ptr<tether::Publisher> publisher;

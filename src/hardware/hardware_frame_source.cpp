@@ -12,7 +12,7 @@ namespace {
 
 /// Owns the production parts and forwards to the V4l2FrameSource. Members are declared in
 /// dependency order so that the source is destroyed before the encoder and the device.
-class HardwareFrameSource final : public pipeline::FrameSource {
+class HardwareFrameSource final : public source::FrameSource {
  public:
   HardwareFrameSource(const config::DaemonConfig& config, const geometry::Rig& rig)
       : encoder_(opener_, encoderOptions(config, rig), clock_),
@@ -26,10 +26,10 @@ class HardwareFrameSource final : public pipeline::FrameSource {
 
   std::string description() const override { return source_.description(); }
   const geometry::Rig& rig() const override { return source_.rig(); }
-  pipeline::SourceStatus next(FrameSet& frame, std::chrono::nanoseconds timeout) override {
+  source::SourceStatus next(FrameSet& frame, std::chrono::nanoseconds timeout) override {
     return source_.next(frame, timeout);
   }
-  pipeline::SourceHealth health() const override { return source_.health(); }
+  source::SourceHealth health() const override { return source_.health(); }
 
  private:
   static EncoderReaderOptions encoderOptions(const config::DaemonConfig& config,
@@ -55,8 +55,8 @@ class HardwareFrameSource final : public pipeline::FrameSource {
 
 }  // namespace
 
-std::unique_ptr<pipeline::FrameSource> makeHardwareFrameSource(const config::DaemonConfig& config,
-                                                               const geometry::Rig& rig) {
+std::unique_ptr<source::FrameSource> makeHardwareFrameSource(const config::DaemonConfig& config,
+                                                             const geometry::Rig& rig) {
   return std::make_unique<HardwareFrameSource>(config, rig);
 }
 

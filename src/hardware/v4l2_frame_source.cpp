@@ -12,7 +12,7 @@ namespace pipescan::hardware {
 
 namespace {
 
-using pipeline::SourceStatus;
+using source::SourceStatus;
 
 std::string sizeText(int width, int height) {
   return std::to_string(width) + "x" + std::to_string(height);
@@ -295,8 +295,8 @@ SourceStatus V4l2FrameSource::next(FrameSet& frame, std::chrono::nanoseconds tim
   }
 }
 
-pipeline::SourceHealth V4l2FrameSource::health() const {
-  pipeline::SourceHealth health = health_;
+source::SourceHealth V4l2FrameSource::health() const {
+  source::SourceHealth health = health_;
   health.framesDropped = assembler_.droppedFrom(Stream::Left) + leftLost_;
   if (encoder_ != nullptr) {
     const EncoderHealth encoder = encoder_->health();

@@ -4,7 +4,7 @@
 #include <thread>
 
 #include "pipeline/invariant.h"
-#include "pipescan/pipeline/monotonic_clock.h"
+#include "pipescan/common/monotonic_clock.h"
 
 namespace pipescan::pipeline {
 
@@ -20,9 +20,9 @@ constexpr const char* kOwnSlot = "capture took this slot from the pool it gives 
 
 }  // namespace
 
-CaptureLoop::CaptureLoop(FrameSource& source, std::vector<FrameSlot>& frames, SlotPool& freeFrames,
-                         FrameQueue& output, config::DropPolicy drop, bool startMeasuring,
-                         ItemHook hook)
+CaptureLoop::CaptureLoop(source::FrameSource& source, std::vector<FrameSlot>& frames,
+                         SlotPool& freeFrames, FrameQueue& output, config::DropPolicy drop,
+                         bool startMeasuring, ItemHook hook)
     : StageLoop(StageId::Capture, hook),
       source_(source),
       frames_(frames),
@@ -36,7 +36,7 @@ void CaptureLoop::requestStop() {
   freeFrames_.wake();  // a capture waiting for a free slot looks again
 }
 
-SourceHealth CaptureLoop::health() const {
+source::SourceHealth CaptureLoop::health() const {
   const std::lock_guard lock(healthMutex_);
   return health_;
 }
@@ -45,7 +45,7 @@ void CaptureLoop::pollHealth(bool force) {
   const std::int64_t now = monotonicNs();
   if (!force && now - lastHealthNs_ < kHealthPeriodNs) return;
   lastHealthNs_ = now;
-  SourceHealth health = source_.health();
+  source::SourceHealth health = source_.health();
   const std::lock_guard lock(healthMutex_);
   health_ = std::move(health);
 }
@@ -74,10 +74,10 @@ void CaptureLoop::run() {
       continue;
     }
     FrameSet& target = slot ? frames_[*slot].frame : scratch_;
-    const SourceStatus status = source_.next(target, kSourceTimeout);
-    if (status != SourceStatus::Frame) {
+    const source::SourceStatus status = source_.next(target, kSourceTimeout);
+    if (status != source::SourceStatus::Frame) {
       if (slot) putBack(*slot);
-      if (status == SourceStatus::End) {
+      if (status == source::SourceStatus::End) {
         sourceEnded_.store(true, std::memory_order_release);
         break;
       }

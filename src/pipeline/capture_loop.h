@@ -10,8 +10,8 @@
 #include "pipeline/pool_slots.h"
 #include "pipeline/stage_loop.h"
 #include "pipescan/config/daemon_config.h"
-#include "pipescan/pipeline/frame_source.h"
 #include "pipescan/pipeline/slot_pool.h"
+#include "pipescan/source/frame_source.h"
 
 namespace pipescan::pipeline {
 
@@ -29,7 +29,7 @@ namespace pipescan::pipeline {
 class CaptureLoop final : public StageLoop {
  public:
   /// Takes slots of `frames` from `freeFrames` (its owner) and queues them on `output`.
-  CaptureLoop(FrameSource& source, std::vector<FrameSlot>& frames, SlotPool& freeFrames,
+  CaptureLoop(source::FrameSource& source, std::vector<FrameSlot>& frames, SlotPool& freeFrames,
               FrameQueue& output, config::DropPolicy drop, bool startMeasuring, ItemHook hook);
 
   /// Starts or pauses reading the source.
@@ -42,7 +42,7 @@ class CaptureLoop final : public StageLoop {
   /// Frame sets the source delivered.
   std::uint64_t framesCaptured() const { return framesCaptured_.load(std::memory_order_relaxed); }
   /// The source's health as last polled (every 100 ms).
-  SourceHealth health() const;
+  source::SourceHealth health() const;
 
  private:
   void run() override;
@@ -53,7 +53,7 @@ class CaptureLoop final : public StageLoop {
   void pollHealth(bool force);
   void putBack(std::uint32_t slot);
 
-  FrameSource& source_;
+  source::FrameSource& source_;
   std::vector<FrameSlot>& frames_;
   SlotPool& freeFrames_;
   FrameQueue& output_;
@@ -67,7 +67,7 @@ class CaptureLoop final : public StageLoop {
   std::atomic<bool> sourceEnded_{false};
   std::atomic<std::uint64_t> framesCaptured_{0};
   mutable std::mutex healthMutex_;  // guards health_ (polled off the per-item path)
-  SourceHealth health_;
+  source::SourceHealth health_;
 };
 
 }  // namespace pipescan::pipeline

@@ -1,7 +1,7 @@
 #include "pipeline/fusion_loop.h"
 
 #include "pipeline/invariant.h"
-#include "pipescan/pipeline/monotonic_clock.h"
+#include "pipescan/common/monotonic_clock.h"
 
 namespace pipescan::pipeline {
 

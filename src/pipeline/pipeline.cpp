@@ -73,7 +73,7 @@ void allocateImages(const geometry::Rig& rig, FrameSet& frame) {
 // Members in the order they are built: pools, channels (each named producer -> consumer),
 // stages. The stages hold references to the pools and channels only.
 struct Pipeline::Wiring {
-  Wiring(FrameSource& source, RingSink& sink, const PipelineOptions& options);
+  Wiring(source::FrameSource& source, RingSink& sink, const PipelineOptions& options);
 
   const std::string sourceDescription;
 
@@ -98,7 +98,8 @@ struct Pipeline::Wiring {
   std::array<const IndexQueue*, kStageCount> inputs;  // each stage's input (capture: none)
 };
 
-Pipeline::Wiring::Wiring(FrameSource& source, RingSink& sink, const PipelineOptions& options)
+Pipeline::Wiring::Wiring(source::FrameSource& source, RingSink& sink,
+                         const PipelineOptions& options)
     : sourceDescription(source.description()),
       frames(static_cast<std::size_t>(options.pipeline.framePool)),
       rings(static_cast<std::size_t>(options.pipeline.ringPool)),
@@ -138,7 +139,7 @@ Pipeline::Wiring::Wiring(FrameSource& source, RingSink& sink, const PipelineOpti
   }
 }
 
-Pipeline::Pipeline(FrameSource& source, RingSink& sink, const PipelineOptions& options)
+Pipeline::Pipeline(source::FrameSource& source, RingSink& sink, const PipelineOptions& options)
     : source_(source),
       options_(validated(options)),
       wiring_(std::make_unique<Wiring>(source, sink, options_)) {

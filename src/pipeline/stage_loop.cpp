@@ -1,6 +1,6 @@
 #include "pipeline/stage_loop.h"
 
-#include "pipescan/pipeline/monotonic_clock.h"
+#include "pipescan/common/monotonic_clock.h"
 
 namespace pipescan::pipeline {
 

@@ -1,5 +1,5 @@
 #include "pipescan/pipeline/tether_sink.h"
-#include "pipescan/pipeline/monotonic_clock.h"
+#include "pipescan/common/monotonic_clock.h"
 
 #include <time.h>
 

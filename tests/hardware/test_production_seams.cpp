@@ -64,8 +64,8 @@ TEST_CASE("hardware frame source from the daemon's config reports missing camera
   auto source = makeHardwareFrameSource(config, rig);
   CHECK_THAT(source->description(), Contains("left=/nonexistent/v4l/by-id/usb-left"));
   FrameSet frame;
-  CHECK(source->next(frame, std::chrono::milliseconds(1)) == pipeline::SourceStatus::Fault);
-  const pipeline::SourceHealth health = source->health();
+  CHECK(source->next(frame, std::chrono::milliseconds(1)) == source::SourceStatus::Fault);
+  const source::SourceHealth health = source->health();
   CHECK(health.faulted);
   CHECK(health.faults == 1);
   CHECK_THAT(health.state, Contains("reconnecting: left camera /nonexistent/v4l/by-id/usb-left "

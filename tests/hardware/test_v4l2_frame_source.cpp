@@ -229,20 +229,20 @@ TEST_CASE("v4l2 source end to end on emulated cameras and encoder, measured by t
     std::int64_t lastIndex = -1;
     for (int call = 0; call < 100 && robot.next < kFrames; ++call) {
       const auto status = source.next(set, std::chrono::milliseconds(100));
-      if (status == pipeline::SourceStatus::Timeout) continue;
-      REQUIRE(status == pipeline::SourceStatus::Frame);
+      if (status == source::SourceStatus::Timeout) continue;
+      REQUIRE(status == source::SourceStatus::Frame);
       CHECK(set.index > lastIndex);
       lastIndex = set.index;
       measure(set, core, ring, measured, true);
     }
-    while (source.next(set, std::chrono::milliseconds(1)) == pipeline::SourceStatus::Frame) {
+    while (source.next(set, std::chrono::milliseconds(1)) == source::SourceStatus::Frame) {
       measure(set, core, ring, measured, true);
     }
     CHECK(measured.sets == kFrames - 1);
     CHECK(std::find(measured.frames.begin(), measured.frames.end(), 5) == measured.frames.end());
     CHECK(measured.valid >= measured.sets - 2);
     CHECK(measured.worstDiameterErrorMm < 0.5);
-    const pipeline::SourceHealth health = source.health();
+    const source::SourceHealth health = source.health();
     CHECK(health.framesDelivered == static_cast<std::uint64_t>(kFrames - 1));
     CHECK(health.framesDropped == 1);
     CHECK(health.faults == 0);
@@ -261,7 +261,7 @@ TEST_CASE("v4l2 source end to end on emulated cameras and encoder, measured by t
     Measured measured;
     for (int call = 0; call < 100 && measured.sets < 8; ++call) {
       const auto status = source.next(set, std::chrono::milliseconds(100));
-      if (status != pipeline::SourceStatus::Frame) continue;
+      if (status != source::SourceStatus::Frame) continue;
       measure(set, core, ring, measured, true);  // Y16 >> 8 restores the 8-bit frames exactly
     }
     CHECK(measured.sets == 8);
@@ -282,9 +282,9 @@ TEST_CASE("v4l2 source end to end on emulated cameras and encoder, measured by t
     std::vector<std::int64_t> retryTimes;
     for (int call = 0; call < 200 && robot.next < kFrames; ++call) {
       const auto status = source.next(set, std::chrono::seconds(10));
-      if (status == pipeline::SourceStatus::Fault) {
+      if (status == source::SourceStatus::Fault) {
         ++faultsSeen;
-        const pipeline::SourceHealth health = source.health();
+        const source::SourceHealth health = source.health();
         CHECK(health.faulted);
         CHECK_THAT(health.state, Contains("reconnecting: left camera /dev/video0"));
         if (faultsSeen == 1) CHECK_THAT(health.state, Contains("unplugged (ENODEV)"));
@@ -293,16 +293,16 @@ TEST_CASE("v4l2 source end to end on emulated cameras and encoder, measured by t
         if (faultsSeen == 4) robot.left->replug();
         continue;
       }
-      if (status == pipeline::SourceStatus::Frame) measure(set, core, ring, measured, true);
+      if (status == source::SourceStatus::Frame) measure(set, core, ring, measured, true);
     }
-    while (source.next(set, std::chrono::milliseconds(1)) == pipeline::SourceStatus::Frame) {
+    while (source.next(set, std::chrono::milliseconds(1)) == source::SourceStatus::Frame) {
       measure(set, core, ring, measured, true);
     }
     // Fault at the unplug, then failed reopens after 1, 2, 4 s of back-off, the 4th attempt
     // (after 8 s) succeeds.
     REQUIRE(faultsSeen >= 4);
     CHECK(robot.clock.sleptNs() == (1 + 2 + 4 + 8) * 1'000'000'000LL);
-    const pipeline::SourceHealth health = source.health();
+    const source::SourceHealth health = source.health();
     CHECK_FALSE(health.faulted);
     CHECK_THAT(health.state, Contains("streaming"));
     CHECK(health.faults == 1);
@@ -322,7 +322,7 @@ TEST_CASE("v4l2 source reports busy, permission denied and unsupported format as
     V4l2FrameSource source(robot.driver, simulatedRig(), robot.options, robot.encoder.get(),
                            robot.clock);
     FrameSet set;
-    CHECK(source.next(set, std::chrono::seconds(10)) == pipeline::SourceStatus::Fault);
+    CHECK(source.next(set, std::chrono::seconds(10)) == source::SourceStatus::Fault);
     CHECK_THAT(source.health().state, Contains("right camera /dev/video2 is busy"));
     CHECK(robot.driver.openFds() == 0);  // the left camera was closed again
     robot.right->failOpenWith(0);
@@ -337,7 +337,7 @@ TEST_CASE("v4l2 source reports busy, permission denied and unsupported format as
     V4l2FrameSource source(robot.driver, simulatedRig(), robot.options, robot.encoder.get(),
                            robot.clock);
     FrameSet set;
-    CHECK(source.next(set, std::chrono::seconds(10)) == pipeline::SourceStatus::Fault);
+    CHECK(source.next(set, std::chrono::seconds(10)) == source::SourceStatus::Fault);
     CHECK_THAT(source.health().state, Contains("colour camera /dev/video4: permission denied"));
   }
   SECTION("unsupported format") {
@@ -345,7 +345,7 @@ TEST_CASE("v4l2 source reports busy, permission denied and unsupported format as
     V4l2FrameSource source(robot.driver, simulatedRig(), robot.options, robot.encoder.get(),
                            robot.clock);
     FrameSet set;
-    CHECK(source.next(set, std::chrono::seconds(10)) == pipeline::SourceStatus::Fault);
+    CHECK(source.next(set, std::chrono::seconds(10)) == source::SourceStatus::Fault);
     CHECK_THAT(source.health().state,
                Contains("colour camera /dev/video4 offers YUYV 640x480@30") &&
                    Contains("config asks GREY 960x540@30"));
@@ -388,7 +388,7 @@ TEST_CASE("v4l2 source reuses its buffers and drops the set of a corrupted frame
   std::set<const std::uint8_t*> buffers;
   int delivered = 0;
   for (int call = 0; call < 200 && k < 30; ++call) {
-    if (source.next(frame, std::chrono::milliseconds(10)) != pipeline::SourceStatus::Frame) {
+    if (source.next(frame, std::chrono::milliseconds(10)) != source::SourceStatus::Frame) {
       continue;
     }
     const int value = frame.left.at<std::uint8_t>(0, 0);

@@ -12,12 +12,12 @@
 #include <opencv2/core.hpp>
 
 #include "pipescan/pipeline/pipeline.h"
-#include "pipescan/pipeline/sim_source.h"
 #include "pipescan/pipeline/stage_table.h"
 #include "pipescan/profile/scan_core.h"
 #include "pipescan/service/stage_supervisor.h"
 #include "pipescan/sim/scenario.h"
 #include "pipescan/sim/simulator.h"
+#include "pipescan/source/sim_source.h"
 
 namespace {
 
@@ -77,7 +77,7 @@ TEST_CASE("The pipeline's threads give exactly the rings of the sequential scan 
   const sim::ScenarioParams params = smallScenario(kFrames);
   const int workers = GENERATE(0, 1);
 
-  pipeline::SimFrameSource source(params, {.paced = false, .frames = kFrames, .prerender = 0});
+  source::SimFrameSource source(params, {.paced = false, .frames = kFrames, .prerender = 0});
   CollectingSink sink;
   pipeline::PipelineOptions options;
   options.scan.rayCount = 2000;
@@ -130,7 +130,7 @@ TEST_CASE("A lagging stage makes capture drop by the policy, counted, never bloc
   constexpr std::int64_t kFrames = 60;
   sim::ScenarioParams params = smallScenario(kFrames);
   params.fps = 200.0;  // 5 ms a frame against a 30 ms stage
-  pipeline::SimFrameSource source(params, {.paced = true, .frames = kFrames, .prerender = 8});
+  source::SimFrameSource source(params, {.paced = true, .frames = kFrames, .prerender = 8});
   CollectingSink sink;
   pipeline::PipelineOptions options;
   options.scan.rayCount = 1000;
@@ -171,7 +171,7 @@ TEST_CASE("A lagging stage makes capture drop by the policy, counted, never bloc
 
 TEST_CASE("A stop request drains what was captured and ends every thread") {
   sim::ScenarioParams params = smallScenario(100000);
-  pipeline::SimFrameSource source(params, {.paced = false, .frames = 0, .prerender = 4});
+  source::SimFrameSource source(params, {.paced = false, .frames = 0, .prerender = 4});
   CollectingSink sink;
   pipeline::PipelineOptions options;
   options.scan.rayCount = 1000;
@@ -190,13 +190,13 @@ TEST_CASE("A stop request drains what was captured and ends every thread") {
 
 TEST_CASE("Rendering ahead on several threads delivers the simulator's frames in order") {
   const sim::ScenarioParams params = smallScenario(5);
-  pipeline::SimFrameSource source(
-      params, {.paced = false, .frames = 5, .prerender = 0, .renderThreads = 2});
+  source::SimFrameSource source(params,
+                                {.paced = false, .frames = 5, .prerender = 0, .renderThreads = 2});
   sim::Simulator simulator(params);
   FrameSet expected;
   FrameSet delivered;
   for (std::int64_t k = 0; k < 5; ++k) {
-    REQUIRE(source.next(delivered, std::chrono::seconds(30)) == pipeline::SourceStatus::Frame);
+    REQUIRE(source.next(delivered, std::chrono::seconds(30)) == source::SourceStatus::Frame);
     simulator.render(k, expected);
     CHECK(delivered.index == k);
     // The stamp is the delivery time, not the simulator's (test_sim_source_time.cpp).
@@ -204,7 +204,7 @@ TEST_CASE("Rendering ahead on several threads delivers the simulator's frames in
     CHECK(cv::norm(delivered.left, expected.left, cv::NORM_INF) == 0.0);
     CHECK(cv::norm(delivered.rgb, expected.rgb, cv::NORM_INF) == 0.0);
   }
-  CHECK(source.next(delivered, std::chrono::milliseconds(10)) == pipeline::SourceStatus::End);
+  CHECK(source.next(delivered, std::chrono::milliseconds(10)) == source::SourceStatus::End);
 }
 
 namespace {
@@ -232,8 +232,8 @@ TEST_CASE("The supervisor blames only the hung stage, not the stages queued behi
   // plane and capture (a recording: not real-time) for room in stereo's queue, and both say
   // that nothing waits for them, so the watchdog's message names fusion alone.
   constexpr std::int64_t kFrames = 30;
-  pipeline::SimFrameSource source(smallScenario(kFrames),
-                                  {.paced = false, .frames = kFrames, .prerender = 4});
+  source::SimFrameSource source(smallScenario(kFrames),
+                                {.paced = false, .frames = kFrames, .prerender = 4});
   CollectingSink sink;
   pipeline::PipelineOptions options;
   options.scan.rayCount = 1000;

@@ -7,10 +7,10 @@
 
 #include <opencv2/core.hpp>
 
-#include "pipescan/pipeline/monotonic_clock.h"
-#include "pipescan/pipeline/sim_source.h"
+#include "pipescan/common/monotonic_clock.h"
 #include "pipescan/sim/scenario.h"
 #include "pipescan/sim/simulator.h"
+#include "pipescan/source/sim_source.h"
 
 namespace {
 
@@ -18,7 +18,7 @@ using namespace pipescan;
 
 struct Mode {
   std::string name;
-  pipeline::SimSourceOptions options;
+  source::SimSourceOptions options;
 };
 
 }  // namespace
@@ -34,16 +34,16 @@ TEST_CASE("The sim source stamps each frame set with CLOCK_MONOTONIC when it del
       Mode{"prerendered, cycled", {.paced = false, .frames = kFrames, .prerender = 2}},
       Mode{"paced", {.paced = true, .frames = kFrames, .prerender = 2}});
   INFO(mode.name);
-  pipeline::SimFrameSource source(params, mode.options);
+  source::SimFrameSource source(params, mode.options);
   sim::Simulator simulator(params);
   FrameSet expected;
   FrameSet frame;
   std::int64_t previousNs = 0;
   for (std::int64_t k = 0; k < kFrames; ++k) {
     INFO("frame " << k);
-    const std::int64_t beforeNs = pipeline::monotonicNs();
-    REQUIRE(source.next(frame, std::chrono::seconds(30)) == pipeline::SourceStatus::Frame);
-    const std::int64_t afterNs = pipeline::monotonicNs();
+    const std::int64_t beforeNs = monotonicNs();
+    REQUIRE(source.next(frame, std::chrono::seconds(30)) == source::SourceStatus::Frame);
+    const std::int64_t afterNs = monotonicNs();
     CHECK(frame.timestampNs >= beforeNs);
     CHECK(frame.timestampNs <= afterNs);
     CHECK(frame.timestampNs > previousNs);

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "pipescan/pipeline/monotonic_clock.h"
+#include "pipescan/common/monotonic_clock.h"
 #include "pipescan/pipeline/tether_sink.h"
 #include "pipescan/record/mcap_reader.h"
 #include "pipescan/record/recorder.h"
@@ -54,7 +54,7 @@ profile::RingScan makeRing(std::int64_t frameIndex, double distanceMm) {
 }
 
 pipeline::RingTiming timingOf(std::uint64_t sequence) {
-  return {sequence, pipeline::monotonicNs(), pipeline::monotonicNs()};
+  return {sequence, monotonicNs(), monotonicNs()};
 }
 
 // A subscriber that sees what a station sees, from the first status it receives on.
@@ -97,9 +97,8 @@ TEST_CASE("TetherSink publishes rings, status and marks to the tether and record
   const std::string endpoint = "ipc://" + (dir / "tether.ipc").string();
   tether::Publisher publisher(endpoint, 1000);
   record::Recorder recorder(recorderOptions(dir / "recording"));
-  pipeline::TetherSink sink(
-      &publisher, &recorder,
-      {.statusHz = 50.0, .sessionId = 77, .startNs = pipeline::monotonicNs()});
+  pipeline::TetherSink sink(&publisher, &recorder,
+                            {.statusHz = 50.0, .sessionId = 77, .startNs = monotonicNs()});
   Station station(endpoint);
   REQUIRE(station.join(sink));
 
@@ -171,7 +170,7 @@ TEST_CASE("A ring the wire cannot carry is counted and dropped, and publishing g
   const std::string endpoint = "ipc://" + (dir / "tether.ipc").string();
   tether::Publisher publisher(endpoint, 1000);
   pipeline::TetherSink sink(&publisher, nullptr,
-                            {.statusHz = 50.0, .sessionId = 5, .startNs = pipeline::monotonicNs()});
+                            {.statusHz = 50.0, .sessionId = 5, .startNs = monotonicNs()});
   Station station(endpoint);
   REQUIRE(station.join(sink));
 

@@ -4,7 +4,7 @@
 
 #include "pipescan/config/daemon_config.h"
 #include "pipescan/geometry/rig.h"
-#include "pipescan/pipeline/frame_source.h"
+#include "pipescan/source/frame_source.h"
 
 namespace pipescan::hardware {
 
@@ -13,7 +13,7 @@ namespace pipescan::hardware {
 /// started) and a V4l2FrameSource ([cameras]), owned together; health() adds the encoder's
 /// state. Throws InputError for cameras that contradict the rig. Devices are opened on the
 /// first next(); a missing device is a reported, retried fault, not an exception.
-std::unique_ptr<pipeline::FrameSource> makeHardwareFrameSource(const config::DaemonConfig& config,
-                                                               const geometry::Rig& rig);
+std::unique_ptr<source::FrameSource> makeHardwareFrameSource(const config::DaemonConfig& config,
+                                                             const geometry::Rig& rig);
 
 }  // namespace pipescan::hardware

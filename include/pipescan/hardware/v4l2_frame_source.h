@@ -19,7 +19,7 @@
 #include "pipescan/hardware/frame_set_assembler.h"
 #include "pipescan/hardware/retry_backoff.h"
 #include "pipescan/hardware/v4l2_camera.h"
-#include "pipescan/pipeline/frame_source.h"
+#include "pipescan/source/frame_source.h"
 
 namespace pipescan::hardware {
 
@@ -51,7 +51,7 @@ struct V4l2FrameSourceOptions {
 /// closed, and reopened after a back-off of 1, 2, 4 ... s (capped; on `clock`, injectable), so
 /// the daemon resumes by itself when the camera comes back. Counts faults and reconnects.
 /// Bound to the capture thread.
-class V4l2FrameSource final : public pipeline::FrameSource {
+class V4l2FrameSource final : public source::FrameSource {
  public:
   /// Throws InputError when the configured sizes contradict the rig (each IR image must be the
   /// rig's left/right size, a side-by-side frame twice the width, colour the rig's rgb size).
@@ -68,8 +68,8 @@ class V4l2FrameSource final : public pipeline::FrameSource {
 
   std::string description() const override;
   const geometry::Rig& rig() const override { return rig_; }
-  pipeline::SourceStatus next(FrameSet& frame, std::chrono::nanoseconds timeout) override;
-  pipeline::SourceHealth health() const override;
+  source::SourceStatus next(FrameSet& frame, std::chrono::nanoseconds timeout) override;
+  source::SourceHealth health() const override;
 
   const FrameSetAssembler& assembler() const { return assembler_; }
   /// The message of the last fault ("" when none yet).
@@ -83,7 +83,7 @@ class V4l2FrameSource final : public pipeline::FrameSource {
     bool sideBySide = false;  // also delivers Stream::Right
     ImageTarget target = ImageTarget::Grey;
   };
-  pipeline::SourceStatus faultStatus(const std::string& why);
+  source::SourceStatus faultStatus(const std::string& why);
   bool openAll();
   bool drain(Device& device, std::string& fault);
   void deliver(const AssembledSet& set, FrameSet& frame);
@@ -105,7 +105,7 @@ class V4l2FrameSource final : public pipeline::FrameSource {
   std::int64_t leftFrameNumber_ = 0;  // every left frame seen or known lost, across reconnects
   std::uint64_t leftLost_ = 0;        // lost in the driver (sequence gaps) or undecodable
   std::string lastFault_;
-  pipeline::SourceHealth health_;
+  source::SourceHealth health_;
 };
 
 }  // namespace pipescan::hardware

@@ -13,20 +13,20 @@
 #include "pipescan/common/frame_set.h"
 #include "pipescan/config/daemon_config.h"
 #include "pipescan/geometry/plane.h"
-#include "pipescan/pipeline/frame_source.h"
 #include "pipescan/pipeline/ring_sink.h"
 #include "pipescan/pipeline/stage_snapshot.h"
 #include "pipescan/pipeline/stage_table.h"
 #include "pipescan/profile/ring_scan.h"
 #include "pipescan/profile/scan_core_options.h"
 #include "pipescan/service/stage_heartbeat.h"
+#include "pipescan/source/frame_source.h"
 
 namespace pipescan::pipeline {
 
 /// The whole pipeline's state for status messages and the watchdog. Plain value type.
 struct PipelineSnapshot {
   std::vector<StageSnapshot> stages;  ///< One per stage, in kStages order.
-  SourceHealth source;
+  source::SourceHealth source;
   std::string sourceDescription;
   bool measuring = false;
   bool sourceEnded = false;
@@ -85,7 +85,7 @@ struct PipelineOptions {
 class Pipeline {
  public:
   /// Allocates every pool and the scan core's stages. Throws InputError for bad options.
-  Pipeline(FrameSource& source, RingSink& sink, const PipelineOptions& options);
+  Pipeline(source::FrameSource& source, RingSink& sink, const PipelineOptions& options);
   ~Pipeline();
   Pipeline(const Pipeline&) = delete;
   Pipeline& operator=(const Pipeline&) = delete;
@@ -116,7 +116,7 @@ class Pipeline {
 
   void place(const std::string& name, const config::ThreadConfig& placement);
 
-  FrameSource& source_;
+  source::FrameSource& source_;
   const PipelineOptions options_;
   std::unique_ptr<Wiring> wiring_;
 

@@ -10,11 +10,11 @@
 #include <thread>
 #include <vector>
 
-#include "pipescan/pipeline/frame_source.h"
 #include "pipescan/sim/scenario_params.h"
 #include "pipescan/sim/simulator.h"
+#include "pipescan/source/frame_source.h"
 
-namespace pipescan::pipeline {
+namespace pipescan::source {
 
 /// How the simulated rig delivers frames.
 struct SimSourceOptions {
@@ -29,7 +29,7 @@ struct SimSourceOptions {
 /// The built-in simulated rig as a frame source (the daemon's default, the demo and the bench).
 /// Frame k is the simulator's frame k with its encoder count, so the daemon measures exactly
 /// what `pipescan process` measures on a RUN the simulator wrote. Its timestampNs is
-/// CLOCK_MONOTONIC (pipeline::monotonicNs) when next() hands it over, as the cameras' is, not
+/// CLOCK_MONOTONIC (monotonicNs) when next() hands it over, as the cameras' is, not
 /// the scenario's k / fps (which frames.csv of a written RUN holds): nothing measured depends
 /// on it. With prerender, frames beyond the rendered ones repeat them (index and encoder count
 /// go on increasing, as if the pipe repeated): for benches that must outrun the renderer. With
@@ -77,4 +77,4 @@ class SimFrameSource final : public FrameSource {
   SourceHealth health_;
 };
 
-}  // namespace pipescan::pipeline
+}  // namespace pipescan::source

@@ -7,7 +7,7 @@
 #include "pipescan/common/frame_set.h"
 #include "pipescan/geometry/rig.h"
 
-namespace pipescan::pipeline {
+namespace pipescan::source {
 
 /// What FrameSource::next delivered.
 enum class SourceStatus {
@@ -50,4 +50,4 @@ class FrameSource {
   virtual bool realTime() const { return true; }
 };
 
-}  // namespace pipescan::pipeline
+}  // namespace pipescan::source

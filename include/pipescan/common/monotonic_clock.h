@@ -4,7 +4,7 @@
 
 #include <cstdint>
 
-namespace pipescan::pipeline {
+namespace pipescan {
 
 /// CLOCK_MONOTONIC now, ns: the clock of frame timestamps, latencies and the wire's times.
 inline std::int64_t monotonicNs() {
@@ -13,4 +13,4 @@ inline std::int64_t monotonicNs() {
   return static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec;
 }
 
-}  // namespace pipescan::pipeline
+}  // namespace pipescan

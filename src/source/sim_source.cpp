@@ -1,12 +1,12 @@
-#include "pipescan/pipeline/sim_source.h"
+#include "pipescan/source/sim_source.h"
 
 #include <string>
 #include <thread>
 
 #include "pipescan/common/input_error.h"
-#include "pipescan/pipeline/monotonic_clock.h"
+#include "pipescan/common/monotonic_clock.h"
 
-namespace pipescan::pipeline {
+namespace pipescan::source {
 
 namespace {
 
@@ -174,4 +174,4 @@ SourceHealth SimFrameSource::health() const {
   return health_;
 }
 
-}  // namespace pipescan::pipeline
+}  // namespace pipescan::source

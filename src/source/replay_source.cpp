@@ -1,8 +1,8 @@
-#include "pipescan/pipeline/replay_source.h"
+#include "pipescan/source/replay_source.h"
 
 #include <thread>
 
-namespace pipescan::pipeline {
+namespace pipescan::source {
 
 ReplayFrameSource::ReplayFrameSource(const std::filesystem::path& run,
                                      const ReplaySourceOptions& options)
@@ -79,4 +79,4 @@ SourceHealth ReplayFrameSource::health() const {
   return health;
 }
 
-}  // namespace pipescan::pipeline
+}  // namespace pipescan::source

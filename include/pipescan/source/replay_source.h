@@ -8,9 +8,9 @@
 #include <string>
 
 #include "pipescan/io/run_reader.h"
-#include "pipescan/pipeline/frame_source.h"
+#include "pipescan/source/frame_source.h"
 
-namespace pipescan::pipeline {
+namespace pipescan::source {
 
 struct ReplaySourceOptions {
   bool realTime = false;  ///< At the recorded timestamps; false: as fast as the pipeline takes.
@@ -49,4 +49,4 @@ class ReplayFrameSource final : public FrameSource {
   SourceHealth health_;
 };
 
-}  // namespace pipescan::pipeline
+}  // namespace pipescan::source
