@@ -1,6 +1,6 @@
 # Every dependency comes from a Debian 12 package (tools/setup installs them) and is found with
 # CMake's own mechanisms. Third-party headers are included as SYSTEM so our warnings stay ours.
-find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d video)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)
 find_package(Threads REQUIRED)
