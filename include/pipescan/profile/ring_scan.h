@@ -49,7 +49,10 @@ struct RobotPose {
 struct RingScan {
   std::int64_t frameIndex = 0;
   std::int64_t timestampNs = 0;
-  double distanceMm = 0.0;  ///< Along the pipe from odometry, 0 at the first frame.
+  double distanceMm = 0.0;  ///< Along the pipe from odometry, 0 at the first frame: the
+                            ///< encoder fused with visual odometry (DistanceFusion) when run.
+  double encoderDistanceMm = 0.0;  ///< The wheel encoder's own distance, 0 at the first frame.
+  bool slipping = false;           ///< The wheels slip here (DistanceFusion's slip detector).
   bool valid = false;       ///< A cross-section was fitted (enough points, laser present).
 
   Eigen::Vector3d centerMm = Eigen::Vector3d::Zero();  ///< Ring centre (axis meets the laser
