@@ -66,9 +66,9 @@ class VisualOdometry {
   VisualOdometry(const geometry::Rig& rig, const VisualOdometryOptions& options);
 
   /// Tracks `bgr` (CV_8UC3, the rig's colour image size; anything else resets and returns an
-  /// invalid motion) against the previous image and solves the rig's motion between them,
-  /// using `wall` as it was at the previous image's exposure (the points' depths). A time that
-  /// does not increase also resets.
+  /// invalid motion) against the previous image and solves the rig's motion between them.
+  /// `wall`: the cylinder measured nearest this image's exposure; the points tracked from this
+  /// image at the next call get their depths from it. A time that does not increase resets.
   const VisualMotion& addImage(const cv::Mat& bgr, std::int64_t timestampNs,
                                const WallCylinder& wall);
   /// Forgets the previous image (the next addImage returns an invalid motion).
@@ -81,16 +81,24 @@ class VisualOdometry {
     Eigen::Vector3d pointInRigMm;  // on the wall, rig frame at the previous exposure
     Eigen::Vector2d rayTo;         // undistorted normalised ray in the colour camera, now
   };
-  void detectCandidates();
+  void toGray(const cv::Mat& bgr, cv::Mat& gray) const;
+  void flattenLighting(const cv::Mat& gray, cv::Mat& flat);
+  void detectCandidates(const cv::Mat& gray);
+  Eigen::Vector2d fullSizePixel(const cv::Point2f& tracked) const;
   void collectTracks();
   void solveMotion();
+  double squaredResidualPx(const Track& track, const Eigen::Matrix3d& rotation,
+                           const Eigen::Vector3d& translation) const;
 
   geometry::CameraModel camera_;
   geometry::RigidTransform rgbFromLeft_;
   VisualOdometryOptions options_;
-  cv::Mat gray_[2];                   // tracked-size grey images, previous / current
+  cv::Mat grayScratch_;               // this image, tracked size, before flattenLighting
+  std::vector<std::int32_t> integral_;  // its integral image
+  cv::Mat gray_[2];                   // tracked-size flattened images, previous / current
   std::vector<cv::Mat> pyramid_[2];  // their LK pyramids
   std::vector<cv::Point2f> fromPx_, toPx_;
+  std::vector<Eigen::Vector3d> fromRig_;  // fromPx_'s wall points, rig frame then
   std::vector<unsigned char> status_;
   std::vector<float> error_;
   std::vector<Track> tracks_;
