@@ -214,23 +214,51 @@ std::size_t CrossSectionFitter::sampleSection(const RingScan& ring, const CrossS
   return n;
 }
 
-bool CrossSectionFitter::fitOval(std::size_t n, CrossSection& section, Eigen::Vector2d& centre) {
-  const vision::Circle2 circle = vision::fitCircleRobust(
-      u_.data(), v_.data(), use_.data(), n, options_.minScaleMm, weights_.data(), scratch_.data());
-  if (!circle.valid) return false;
+void CrossSectionFitter::resetPrior() {
+  havePrior_ = false;
+}
 
-  // Gauss-Newton on (cu, cv, R, c2, s2) with Tukey weights: residual = rho - r(theta).
-  OvalModel m;
-  m.cu = circle.centre.x();
-  m.cv = circle.centre.y();
-  m.radius = circle.radius;
-  OvalNormalEquations equations;
-  for (int iteration = 0; iteration < options_.iterations; ++iteration) {
-    const double scale =
-        ovalResidualScale(m, u_.data(), v_.data(), n, scratch_.data(), options_.minScaleMm);
+bool CrossSectionFitter::priorFor(double circleRadiusMm, double distanceMm,
+                                  Eigen::Vector2d& mean, Eigen::Matrix2d& covariance) const {
+  if (!havePrior_) {
+    // No history: a round pipe, give or take a few percent.
+    const double sigma = options_.ovalityStartSigmaFraction * circleRadiusMm;
+    mean.setZero();
+    covariance = sigma * sigma * Eigen::Matrix2d::Identity();
+    return false;
+  }
+  // The previous ring's posterior, widened by what the shape may change since (a deformed
+  // pipe, and the robot's roll turning the harmonics by twice its angle).
+  const double drift = options_.ovalityDriftPerMm * std::abs(distanceMm - priorDistanceMm_);
+  const double growth = options_.ovalitySigmaFloorMm * options_.ovalitySigmaFloorMm + drift * drift;
+  mean = priorHarmonicsMm_;
+  covariance = priorCovariance_ + growth * Eigen::Matrix2d::Identity();
+  return true;
+}
+
+namespace {
+
+// Gauss-Newton on (cu, cv, R, c2, s2) with Tukey weights (residual = rho - r(θ)) from `m`,
+// with the Gaussian prior (`priorMean`, `priorInformation`) on (c2, s2) when the information
+// is nonzero. `noiseMm` (> 0) puts the prior in the units of the data's normal equations;
+// 0: the residual scale of each round. Returns false when too few points remain; `equations`
+// and `scale` are the last round's.
+bool gaussNewtonOval(const float* u, const float* v, std::size_t n, float* scratch,
+                     double minScaleMm, int iterations, const Eigen::Vector2d& priorMean,
+                     const Eigen::Matrix2d& priorInformation, double noiseMm, OvalModel& m,
+                     OvalNormalEquations& equations, double& scale) {
+  for (int iteration = 0; iteration < iterations; ++iteration) {
+    scale = ovalResidualScale(m, u, v, n, scratch, minScaleMm);
     equations = OvalNormalEquations{};
-    accumulateOvalNormalEquations(m, u_.data(), v_.data(), n, 4.685 * scale, equations);
+    accumulateOvalNormalEquations(m, u, v, n, 4.685 * scale, equations);
     if (equations.inliers < 8) return false;
+    // The prior in the same units as the data's normal equations (which carry no 1/sigma^2):
+    // x the points' noise, not the residual scale of a model that the data still reject
+    // (which would make the prior win exactly when it is wrong).
+    const double noise = noiseMm > 0.0 ? noiseMm : scale;
+    const Eigen::Matrix2d prior = noise * noise * priorInformation;
+    equations.jtj.bottomRightCorner<2, 2>() += prior;
+    equations.jtr.tail<2>() += prior * (Eigen::Vector2d(m.c2, m.s2) - priorMean);
     const Eigen::Matrix<double, 5, 1> step = equations.jtj.ldlt().solve(-equations.jtr);
     if (!step.allFinite()) return false;
     m.cu += step(0);
@@ -240,6 +268,60 @@ bool CrossSectionFitter::fitOval(std::size_t n, CrossSection& section, Eigen::Ve
     m.s2 += step(4);
     if (step.head<3>().norm() < 1e-5 && step.tail<2>().norm() < 1e-5) break;
   }
+  return true;
+}
+
+// The harmonics' posterior covariance from the last round's normal equations.
+Eigen::Matrix2d harmonicsCovariance(const OvalNormalEquations& equations, double scale) {
+  const Eigen::Matrix<double, 5, 5> inverse =
+      equations.jtj.ldlt().solve(Eigen::Matrix<double, 5, 5>::Identity());
+  return scale * scale * inverse.bottomRightCorner<2, 2>();
+}
+
+}  // namespace
+
+bool CrossSectionFitter::fitOval(std::size_t n, double distanceMm, CrossSection& section,
+                                 Eigen::Vector2d& centre) {
+  const vision::Circle2 circle = vision::fitCircleRobust(
+      u_.data(), v_.data(), use_.data(), n, options_.minScaleMm, weights_.data(), scratch_.data());
+  if (!circle.valid) return false;
+
+  OvalModel start;
+  start.cu = circle.centre.x();
+  start.cv = circle.centre.y();
+  start.radius = circle.radius;
+  Eigen::Vector2d priorMean;
+  Eigen::Matrix2d priorCovariance;
+  const bool fromHistory = priorFor(circle.radius, distanceMm, priorMean, priorCovariance);
+  start.c2 = priorMean.x();
+  start.s2 = priorMean.y();
+  Eigen::Matrix2d information = priorCovariance.inverse();
+  OvalModel m = start;
+  OvalNormalEquations equations;
+  double scale = options_.minScaleMm;
+  if (!gaussNewtonOval(u_.data(), v_.data(), n, scratch_.data(), options_.minScaleMm,
+                       options_.iterations, priorMean, information,
+                       fromHistory ? priorScaleMm_ : 0.0, m, equations, scale)) {
+    return false;
+  }
+  const Eigen::Vector2d offset = Eigen::Vector2d(m.c2, m.s2) - priorMean;
+  if (fromHistory && (offset.dot(information * offset) > options_.ovalityGateChi2 ||
+                      std::abs(m.radius - priorRadiusMm_) > options_.radiusJumpMm)) {
+    // The data contradict the history (a new pipe, a deformation): this ring's own shape,
+    // against the start prior only.
+    const double sigma = options_.ovalityStartSigmaFraction * circle.radius;
+    priorMean.setZero();
+    information = Eigen::Matrix2d::Identity() / (sigma * sigma);
+    m = start;
+    m.c2 = m.s2 = 0.0;
+    if (!gaussNewtonOval(u_.data(), v_.data(), n, scratch_.data(), options_.minScaleMm,
+                         options_.iterations, priorMean, information, 0.0, m, equations, scale)) {
+      return false;
+    }
+  }
+  fittedHarmonicsMm_ = Eigen::Vector2d(m.c2, m.s2);
+  fittedCovariance_ = harmonicsCovariance(equations, scale);
+  fittedScaleMm_ = scale;
   section.radiusMm = m.radius;
   section.cos2Mm = m.c2;
   section.sin2Mm = m.s2;
@@ -247,6 +329,30 @@ bool CrossSectionFitter::fitOval(std::size_t n, CrossSection& section, Eigen::Ve
   section.rmsMm =
       equations.sumWeights > 0.0 ? std::sqrt(equations.sumSquares / equations.sumWeights) : 0.0;
   centre = Eigen::Vector2d(m.cu, m.cv);
+  return true;
+}
+
+bool CrossSectionFitter::fitValidPoints(const RingScan& ring, std::size_t validCount,
+                                        const Eigen::Vector3d& axis,
+                                        const geometry::Plane& laserPlane, double distanceMm,
+                                        CrossSection& section) {
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  for (const RingPoint& point : ring.points) {
+    if (point.valid) origin += point.positionMm.cast<double>();
+  }
+  origin /= static_cast<double>(validCount);
+  const std::size_t n = sampleSection(ring, section, validCount, origin);
+  Eigen::Vector2d centre;
+  if (!fitOval(n, distanceMm, section, centre)) return false;
+  // The axis through the fitted centre, pierced with the laser plane.
+  const Eigen::Vector3d centreProjected =
+      origin + centre.x() * section.rightAxis + centre.y() * section.downAxis;
+  const double along = laserPlane.normal.dot(axis);
+  section.centreMm =
+      std::abs(along) > 1e-6
+          ? Eigen::Vector3d(centreProjected -
+                            (laserPlane.signedDistance(centreProjected) / along) * axis)
+          : centreProjected;
   return true;
 }
 
@@ -296,39 +402,30 @@ CrossSection CrossSectionFitter::fit(RingScan& ring, const Eigen::Vector3d& axis
 
   const std::size_t rays = ring.points.size();
   std::size_t validCount = 0;
-  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
-  for (const RingPoint& point : ring.points) {
-    if (!point.valid) continue;
-    origin += point.positionMm.cast<double>();
-    ++validCount;
-  }
+  for (const RingPoint& point : ring.points) validCount += point.valid ? 1 : 0;
   const auto coverage = [&](std::size_t count) {
     return rays == 0 ? 0.0 : 100.0 * static_cast<double>(count) / static_cast<double>(rays);
   };
   ring.coveragePct = coverage(validCount);
   if (validCount < 8 || ring.coveragePct < options_.minCoveragePct) return section;
-  origin /= static_cast<double>(validCount);
-
-  const std::size_t n = sampleSection(ring, section, validCount, origin);
-  Eigen::Vector2d centre;
-  if (!fitOval(n, section, centre)) return section;
-
-  // The axis through the fitted centre, pierced with the laser plane.
-  const Eigen::Vector3d centreProjected =
-      origin + centre.x() * section.rightAxis + centre.y() * section.downAxis;
-  const double along = laserPlane.normal.dot(axis);
-  section.centreMm =
-      std::abs(along) > 1e-6
-          ? Eigen::Vector3d(centreProjected -
-                            (laserPlane.signedDistance(centreProjected) / along) * axis)
-          : centreProjected;
+  if (!fitValidPoints(ring, validCount, axis, laserPlane, ring.distanceMm, section)) {
+    return section;
+  }
 
   std::size_t wallPoints = measurePoints(ring, section);
   section.valid = true;  // provisional: the water line search needs the section
   ring.waterDepthMm = removeWaterLine(ring, section);
   if (ring.waterDepthMm > 0.0) {
+    // The water line's ends run into the wall, where the robust fit cannot tell them from it:
+    // fit the wall again without them.
     wallPoints = 0;
     for (const RingPoint& point : ring.points) wallPoints += point.valid ? 1 : 0;
+    if (wallPoints < 8 ||
+        !fitValidPoints(ring, wallPoints, axis, laserPlane, ring.distanceMm, section)) {
+      section.valid = false;
+      return section;
+    }
+    wallPoints = measurePoints(ring, section);
   }
   ring.coveragePct = coverage(wallPoints);
   const double radius = section.radiusMm;
@@ -341,6 +438,15 @@ CrossSection CrossSectionFitter::fit(RingScan& ring, const Eigen::Vector3d& axis
   ring.fitRmsMm = section.rmsMm;
   section.valid = ring.coveragePct >= options_.minCoveragePct;
   ring.valid = section.valid;
+  if (section.valid) {
+    // This ring's shape is the next one's prior.
+    havePrior_ = true;
+    priorHarmonicsMm_ = fittedHarmonicsMm_;
+    priorCovariance_ = fittedCovariance_;
+    priorRadiusMm_ = radius;
+    priorScaleMm_ = fittedScaleMm_;
+    priorDistanceMm_ = ring.distanceMm;
+  }
   return section;
 }
 

@@ -202,3 +202,109 @@ TEST_CASE("standing water at the invert is found and left out of the wall", "[pr
   CHECK(left < underWater / 50);
   CHECK(section.ring.coveragePct == Approx(100.0 * (3000 - underWater) / 3000.0).margin(1.0));
 }
+
+namespace {
+
+struct ArcScore {
+  double worstDiameterErrorMm = 0.0;
+  double worstCentreErrorMm = 0.0;
+  double worstOvalityErrorPct = 0.0;
+};
+
+// Rings of a 2 % oval 300 mm pipe with a 4 mm protrusion and a 2 mm hole, 0.1 mm noise, seen
+// by a rig yawed and pitched in it, 3 mm apart; after `fullRings` whole rings only the arc of
+// `arcDeg` centred on `keptClockDeg` is measured (water, faint sectors, occlusion hide the rest).
+// Scores the partial rings against the truth.
+ArcScore scorePartialArcs(double arcDeg, double keptClockDeg, int fullRings, unsigned seed) {
+  const double a = 151.5, b = 148.5;  // 2 % oval
+  const double trueDiameter = a + b;
+  const double trueOvalityPct = 100.0 * (a - b) / (a + b);
+  auto defect = [](double clock) {
+    const double deg = std::fmod(clock * 180.0 / kPi + 360.0, 360.0);
+    if (deg > 40.0 && deg < 60.0) return -4.0;
+    if (deg > 300.0 && deg < 306.0) return 2.0;
+    return 0.0;
+  };
+  CrossSectionFitter fitter(1024, CrossSectionOptions{});
+  const geometry::Plane plane{Eigen::Vector3d::UnitZ(), -300.0};
+  ArcScore score;
+  for (int k = 0; k < fullRings + 20; ++k) {
+    auto section = makeSection(3000, a, b, tiltedRig(3.0, -2.0, {-8.0, 6.0, 0.0}), 300.0, 0.1,
+                               defect, seed * 1000u + static_cast<unsigned>(k));
+    section.ring.distanceMm = 3.0 * k;
+    const bool partial = k >= fullRings;
+    if (partial) {
+      for (std::size_t i = 0; i < section.ring.points.size(); ++i) {
+        // Ray i is at image clock 360 i / N; the rig is tilted only a few degrees.
+        const double clock = 360.0 * static_cast<double>(i) / 3000.0;
+        const double fromKept = std::abs(std::remainder(clock - keptClockDeg, 360.0));
+        if (fromKept > 0.5 * arcDeg) section.ring.points[i].valid = false;
+      }
+    }
+    const CrossSection fit = fitter.fit(section.ring, section.axisInRig, plane);
+    REQUIRE(fit.valid);
+    if (!partial) continue;
+    score.worstDiameterErrorMm = std::max(score.worstDiameterErrorMm,
+                                          std::abs(section.ring.diameterMm - trueDiameter));
+    score.worstCentreErrorMm = std::max(score.worstCentreErrorMm,
+                                        (section.ring.centerMm - section.centreInRig).norm());
+    score.worstOvalityErrorPct = std::max(score.worstOvalityErrorPct,
+                                          std::abs(section.ring.ovalityPct - trueOvalityPct));
+  }
+  return score;
+}
+
+}  // namespace
+
+TEST_CASE("a fit on a partial arc down to 180 degrees does not drift", "[profile][section]") {
+  // Measured worst errors over 20 partial rings (two seeds, three arcs kept), the free oval fit
+  // -> with the ovality prior: 180 deg: diameter 0.09-0.27 -> 0.04-0.15 mm, centre 0.09-0.24
+  // -> 0.04-0.13 mm; 225 deg: diameter 0.04-0.06 -> 0.02-0.04 mm.
+  // The arc kept: the crown (water over the invert), a side (a wall sector too faint).
+  for (const double keptClock : {0.0, 90.0, 250.0}) {
+    for (const double arc : {360.0, 270.0, 225.0, 180.0}) {
+      for (const unsigned seed : {1u, 2u}) {
+        const ArcScore score = scorePartialArcs(arc, keptClock, 10, seed);
+        INFO("arc " << arc << " deg about clock " << keptClock << ", seed " << seed);
+        CHECK(score.worstDiameterErrorMm < 0.2);
+        CHECK(score.worstCentreErrorMm < 0.3);
+        CHECK(score.worstOvalityErrorPct < 0.1);
+      }
+    }
+  }
+}
+
+TEST_CASE("a change of pipe shows at once despite the ovality prior", "[profile][section]") {
+  // 2 % oval 300 mm pipe, then a round one (a new pipe section), then a 290 mm one: each first
+  // ring of the new pipe must already be right, on full rings and on half rings alike.
+  struct Pipe {
+    double a, b;
+  };
+  for (const double arc : {360.0, 200.0}) {
+    CrossSectionFitter fitter(1024, CrossSectionOptions{});
+    const geometry::Plane plane{Eigen::Vector3d::UnitZ(), -300.0};
+    int k = 0;
+    for (const Pipe pipe : {Pipe{151.5, 148.5}, Pipe{150.0, 150.0}, Pipe{145.0, 145.0}}) {
+      for (int ring = 0; ring < 8; ++ring, ++k) {
+        auto section = makeSection(3000, pipe.a, pipe.b, tiltedRig(2.0, 1.0, {4.0, -3.0, 0.0}),
+                                   300.0, 0.1, [](double) { return 0.0; },
+                                   static_cast<unsigned>(k + 7));
+        section.ring.distanceMm = 3.0 * k;
+        // The first pipe's rings are whole; the others lose the invert beyond `arc`.
+        if (pipe.a != 151.5) {
+          for (std::size_t i = 0; i < section.ring.points.size(); ++i) {
+            const double clock = 360.0 * static_cast<double>(i) / 3000.0;
+            if (std::abs(std::remainder(clock, 360.0)) > 0.5 * arc) {
+              section.ring.points[i].valid = false;
+            }
+          }
+        }
+        REQUIRE(fitter.fit(section.ring, section.axisInRig, plane).valid);
+        INFO("arc " << arc << ", pipe " << pipe.a << " x " << pipe.b << ", ring " << ring);
+        CHECK(section.ring.diameterMm == Approx(pipe.a + pipe.b).margin(0.2));
+        CHECK(section.ring.ovalityPct ==
+              Approx(100.0 * (pipe.a - pipe.b) / (pipe.a + pipe.b)).margin(0.1));
+      }
+    }
+  }
+}
