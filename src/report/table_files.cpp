@@ -58,7 +58,10 @@ void appendProfileCsvRow(std::string& out, const profile::RingScan& ring,
     out += ",,,,,,";
   }
   numbers.append("coverage_pct", ring.coveragePct, 2);
-  out += ring.valid ? ",1\n" : ",0\n";
+  out += ring.valid ? ",1," : ",0,";
+  // Additions (docs/outputs.md): the encoder's own distance and the wheel-slip flag.
+  numbers.append("encoder_distance_mm", ring.encoderDistanceMm, 3);
+  out += ring.slipping ? ",1\n" : ",0\n";
 }
 
 void appendProfileCsvRow(std::string& out, const profile::RingScan& ring) {

@@ -285,13 +285,16 @@ TEST_CASE("profiles.csv and defects.csv keep their columns with hostile numbers"
     ring.distanceMm = ring.diameterMm = ring.minDiameterMm = ring.maxDiameterMm = value;
     ring.ovalityPct = ring.coveragePct = value;
     ring.centerMm = {value, value, value};
+    ring.encoderDistanceMm = value;
     std::string row;
     pipescan::report::appendProfileCsvRow(row, ring, captured.warnings);
     REQUIRE(row.back() == '\n');
     row.pop_back();
     const auto fields = split(row, ',');
     REQUIRE(fields.size() == profileColumns);
+    constexpr std::size_t kValidColumn = 10;  // the fixed header's flag, then the additions
     for (std::size_t i = 2; i + 1 < fields.size(); ++i) {
+      if (i == kValidColumn) continue;
       if (!std::isfinite(value)) {
         CHECK(fields[i].empty());
         continue;
@@ -317,8 +320,9 @@ TEST_CASE("profiles.csv and defects.csv keep their columns with hostile numbers"
   CHECK(rows == kHostile.size());
   CHECK(csv.find("nan") == std::string::npos);
   CHECK(csv.find("inf") == std::string::npos);
-  // NaN, inf and -inf in 8 profile and 6 defect columns: each column named once.
-  CHECK(captured.lines.size() == 8 + 6);
+  // NaN, inf and -inf in 8 + 1 (encoder_distance_mm) profile and 6 defect columns: each
+  // column named once.
+  CHECK(captured.lines.size() == 9 + 6);
   CHECK(captured.warnings.fields().count("profiles.csv diameter_mm") == 1);
   CHECK(captured.warnings.fields().count("defects.csv peak_mm") == 1);
 }

@@ -53,7 +53,7 @@ TEST_CASE("profiles.csv rows: valid rings in full, invalid rings without fitted 
   ring.coveragePct = 97.25;
   std::string row;
   pipescan::report::appendProfileCsvRow(row, ring);
-  CHECK(row == "42,1400000000,12.346,-1.500,2.250,300.123,299.500,301.000,0.293,97.25,1\n");
+  CHECK(row == "42,1400000000,12.346,-1.500,2.250,300.123,299.500,301.000,0.293,97.25,1,0.000,0\n");
   // Columns match the header.
   CHECK(std::count(row.begin(), row.end(), ',') ==
         std::count(pipescan::report::kProfilesCsvHeader.begin(),
@@ -63,14 +63,14 @@ TEST_CASE("profiles.csv rows: valid rings in full, invalid rings without fitted 
   ring.coveragePct = 3.0;
   row.clear();
   pipescan::report::appendProfileCsvRow(row, ring);
-  CHECK(row == "42,1400000000,12.346,,,,,,,3.00,0\n");
+  CHECK(row == "42,1400000000,12.346,,,,,,,3.00,0,0.000,0\n");
 
   ring.valid = true;
   ring.ovalityPct = std::numeric_limits<double>::quiet_NaN();
   ring.centerMm.x() = -0.0001;  // rounds to zero: no "-0.000"
   row.clear();
   pipescan::report::appendProfileCsvRow(row, ring);
-  CHECK(row == "42,1400000000,12.346,0.000,2.250,300.123,299.500,301.000,,3.00,1\n");
+  CHECK(row == "42,1400000000,12.346,0.000,2.250,300.123,299.500,301.000,,3.00,1,0.000,0\n");
 }
 
 TEST_CASE("defects.csv has FORMAT.md's header and one row per defect", "[report][text]") {

@@ -10,10 +10,11 @@
 
 namespace pipescan::report {
 
-/// profiles.csv's header line (FORMAT.md), without the newline.
+/// profiles.csv's header line (FORMAT.md's fixed part, then the additions of docs/outputs.md),
+/// without the newline.
 inline constexpr std::string_view kProfilesCsvHeader =
     "frame,t_ns,distance_mm,center_x_mm,center_y_mm,diameter_mm,min_diameter_mm,"
-    "max_diameter_mm,ovality_pct,coverage_pct,valid";
+    "max_diameter_mm,ovality_pct,coverage_pct,valid,encoder_distance_mm,slip";
 /// defects.csv's header line (FORMAT.md), without the newline.
 inline constexpr std::string_view kDefectsCsvHeader =
     "id,kind,start_mm,end_mm,clock_from_deg,clock_to_deg,peak_mm,area_mm2";
