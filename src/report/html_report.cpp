@@ -168,6 +168,36 @@ constexpr const char* kStyle = R"(
   }
 )";
 
+// Wheel slip: where the encoder ran ahead of the wall seen by the colour camera, and how far
+// the distances were corrected there.
+template <typename Value>
+void appendSlipSection(std::string& out, const std::vector<profile::WheelSlip>& stretches,
+                       Value& value) {
+  out += "<section>\n<h2>Wheel slip</h2>\n";
+  if (stretches.empty()) {
+    out += "<p>No wheel slip found: the encoder agreed with the wall's motion seen by the colour "
+           "camera (or the run had no colour images).</p>\n</section>\n";
+    return;
+  }
+  out +=
+      "<table class=\"defects\">\n<thead><tr><th>Distance (m)</th><th>Encoder (mm)</th>"
+      "<th>Visual (mm)</th><th>Slip (%)</th></tr></thead>\n<tbody>\n";
+  for (const profile::WheelSlip& slip : stretches) {
+    out += "<tr><td class=\"number\">" + value("slip start", slip.fromDistanceMm / 1000.0, 3) +
+           " &ndash; " + value("slip end", slip.toDistanceMm / 1000.0, 3) +
+           (slip.open ? " (run ended slipping)" : "") + "</td>";
+    out += "<td class=\"number\">" + value("slip encoder travel", slip.encoderTravelMm, 0) +
+           "</td>";
+    out += "<td class=\"number\">" + value("slip visual travel", slip.visualTravelMm, 0) +
+           "</td>";
+    out += "<td class=\"number\">" + value("slip", slip.slipPct(), 1) + "</td></tr>\n";
+  }
+  out += "</tbody>\n</table>\n";
+  out +=
+      "<p class=\"meta\">Where the wheels slipped the distances follow the colour camera's "
+      "visual odometry of the wall instead of the encoder (slip.csv).</p>\n</section>\n";
+}
+
 }  // namespace
 
 std::string reportHtml(const std::string& title, const RunSummary& summary,
@@ -274,6 +304,8 @@ std::string reportHtml(const std::string& title, const RunSummary& s,
   }
   out += "</section>\n";
 
+  appendSlipSection(out, s.slipStretches, value);
+
   out += "<section class=\"pictures\">\n<h2>Wall maps</h2>\n";
   out += "<figure class=\"map\">" +
          image(images.heatmapPng, "Heat map of the radial wall deviation", "map") +
@@ -290,7 +322,7 @@ std::string reportHtml(const std::string& title, const RunSummary& s,
          "F1216 ovality.</figcaption></figure>\n</section>\n";
   out += "<footer>pipescan &middot; " + std::to_string(s.mapVertices) + " map vertices, " +
          std::to_string(s.mapFaces) +
-         " faces &middot; files: profiles.csv, defects.csv, map.ply, "
+         " faces &middot; files: profiles.csv, defects.csv, slip.csv, map.ply, "
          "summary.json, heatmap.png, texture.png, profile.png</footer>\n";
   out += "</body>\n</html>\n";
   return out;

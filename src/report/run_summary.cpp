@@ -93,6 +93,27 @@ class ObjectWriter {
   bool first_ = true;
 };
 
+// The wheel-slip stretches as a JSON array of objects (slip.csv's columns).
+std::string slipStretchesJson(const std::vector<profile::WheelSlip>& stretches,
+                              NumberWarnings& warnings) {
+  if (stretches.empty()) return "[]";
+  std::string out = "[";
+  for (std::size_t i = 0; i < stretches.size(); ++i) {
+    const profile::WheelSlip& slip = stretches[i];
+    out += i == 0 ? "\n    " : ",\n    ";
+    ObjectWriter item(out, 4, warnings, "slip_stretches[" + std::to_string(i) + "].");
+    item.number("from_distance_mm", slip.fromDistanceMm, 1);
+    item.number("to_distance_mm", slip.toDistanceMm, 1);
+    item.number("encoder_travel_mm", slip.encoderTravelMm, 1);
+    item.number("visual_travel_mm", slip.visualTravelMm, 1);
+    item.number("slip_pct", slip.slipPct(), 2);
+    item.field("open", slip.open ? "true" : "false");
+    item.close();
+  }
+  out += "\n  ]";
+  return out;
+}
+
 }  // namespace
 
 std::string summaryJson(const RunSummary& summary) {
@@ -150,6 +171,7 @@ std::string summaryJson(const RunSummary& s, NumberWarnings& warnings) {
   root.field("segmentation", segmentation);
   root.field("map_vertices", std::to_string(s.mapVertices));
   root.field("map_faces", std::to_string(s.mapFaces));
+  root.field("slip_stretches", slipStretchesJson(s.slipStretches, warnings));
   root.close();
   out += '\n';
   return out;

@@ -11,6 +11,7 @@
 
 #include "pipescan/common/input_error.h"
 #include "pipescan/report/atomic_file.h"
+#include "pipescan/report/slip_table.h"
 #include "pipescan/report/html_report.h"
 #include "pipescan/report/profile_plot.h"
 #include "pipescan/report/table_files.h"
@@ -123,6 +124,7 @@ void ScanOutput::writeAll(const map::DeviationMap& map, const RunStats& stats, b
   copyFileAtomically(profilesScratch_, directory_ / kProfilesFile);
   const std::vector<map::Defect>& defects = map.defects();
   writeFileAtomically(directory_ / kDefectsFile, defectsCsv(defects, warnings_));
+  writeFileAtomically(directory_ / kSlipFile, slipCsv(slipStretches_, warnings_));
   if (writeMap) ply_.write(directory_ / kMapFile);
 
   RunSummary summary;
@@ -145,6 +147,7 @@ void ScanOutput::writeAll(const map::DeviationMap& map, const RunStats& stats, b
   summary.startDistanceMm = metrics_.minDistanceMm();
   summary.endDistanceMm = metrics_.maxDistanceMm();
   summary.defects = static_cast<std::int64_t>(defects.size());
+  summary.slipStretches = slipStretches_;
   for (const map::Defect& defect : defects) {
     if (defect.kind == map::DefectKind::Cavity) {
       ++summary.cavities;

@@ -9,5 +9,6 @@ list(APPEND PIPESCAN_CORE_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/profile_plot.cpp
   ${CMAKE_CURRENT_LIST_DIR}/run_summary.cpp
   ${CMAKE_CURRENT_LIST_DIR}/scan_output.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/slip_table.cpp
   ${CMAKE_CURRENT_LIST_DIR}/table_files.cpp
 )

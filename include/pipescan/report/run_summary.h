@@ -3,8 +3,10 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "pipescan/common/finite_number.h"
+#include "pipescan/profile/slip_detector.h"
 
 namespace pipescan::report {
 
@@ -57,6 +59,9 @@ struct RunSummary {
   std::int64_t pointsLate = 0;
   std::int64_t pointsLowQuality = 0;
   double minPointQuality = 0.0;
+  /// Where the wheels slipped (profile::DistanceFusion), in order; empty when none was found
+  /// or the caller has no slip detection (the station).
+  std::vector<profile::WheelSlip> slipStretches;
 
   /// endDistance - startDistance, or nullopt without valid rings.
   std::optional<double> lengthMm() const {

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "pipescan/map/deviation_map.h"
 #include "pipescan/map/profile_series.h"
@@ -26,6 +27,7 @@ inline constexpr const char* kHeatmapFile = "heatmap.png";
 inline constexpr const char* kTextureFile = "texture.png";
 inline constexpr const char* kProfilePlotFile = "profile.png";
 inline constexpr const char* kReportFile = "report.html";
+inline constexpr const char* kSlipFile = "slip.csv";
 
 /// How a processed scan is written. Plain value type; validated by ScanOutput's constructor.
 struct ScanOutputOptions {
@@ -67,6 +69,11 @@ class ScanOutput {
   /// The ring comes coloured from the scan core (profile::FusionStage) when a colour image was
   /// seen. Ignored after finish(). Throws std::runtime_error naming the file on a write error.
   void addRing(const profile::RingScan& ring);
+  /// The wheel-slip stretches found so far (profile::DistanceFusion::slipStretches()), for
+  /// slip.csv, summary.json and the report; the next write uses them.
+  void setSlipStretches(const std::vector<profile::WheelSlip>& stretches) {
+    slipStretches_ = stretches;
+  }
 
   /// Writes every file from the rings so far (a finished copy of the deviation map; the run
   /// goes on). summary.json has "complete": false. Assembling map.ply copies the whole mesh,
@@ -107,6 +114,7 @@ class ScanOutput {
   std::string row_;
   NumberWarnings warnings_;  // one per run: each unwritable field is named once, not per row
   RunSummary lastSummary_;
+  std::vector<profile::WheelSlip> slipStretches_;
   bool finished_ = false;
 };
 
