@@ -19,8 +19,11 @@ pipescan_set_warnings(pipescan_core)
 # The daemon's runtime library: threads, tether, recorder, config, service and hardware, on top
 # of the core. Modules: source (the FrameSource interface, simulated and recorded sources) ->
 # hardware (V4L2, GPIO) -> wire (protobuf wire format) -> record (MCAP) -> config (TOML) -> service
-# (systemd) -> tether (ZeroMQ) -> pipeline (threads, pools, queues).
-set(PIPESCAN_RUNTIME_MODULES source hardware wire record config service tether pipeline)
+# (systemd) -> tether (ZeroMQ) -> pipeline (threads, pools, queues) -> daemon (the edge: config
+# into each module's options; pipescand's own main is in daemon/CMakeLists.txt).
+# source, hardware and pipeline include neither config/ nor anything above them
+# (tests/layering: the test "layering").
+set(PIPESCAN_RUNTIME_MODULES source hardware wire record config service tether pipeline daemon)
 set(PIPESCAN_RUNTIME_SOURCES)
 set(PIPESCAN_RUNTIME_PROTOS)
 foreach(module IN LISTS PIPESCAN_RUNTIME_MODULES)

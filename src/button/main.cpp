@@ -7,7 +7,9 @@
 #include <thread>
 
 #include "pipescan/common/input_error.h"
+#include "pipescan/common/log.h"
 #include "pipescan/config/daemon_config.h"
+#include "pipescan/daemon/options_from_config.h"
 #include "pipescan/hardware/button_service.h"
 #include "pipescan/hardware/clock.h"
 #include "pipescan/hardware/libgpiod_chip.h"
@@ -29,13 +31,23 @@ and drives the scanning unit ([button] unit, default pipescand.service) through 
   --help           this text
 )";
 
-void log(const std::string& line) {
-  std::fprintf(stderr, "%s\n", line.c_str());  // the journal, under systemd
+// The service's lines (presses, unit calls, GPIO faults): the common logger's, at notice so that
+// the journal keeps them at the default level.
+void logLine(const std::string& line) {
+  PIPESCAN_LOG(Hardware, Notice, "%s", line.c_str());
+}
+
+// [log] of the shared config: the levels the daemon runs with apply to the button too.
+void applyLogLevels(const pipescan::config::LogConfig& levels) {
+  for (const pipescan::log::Category category : pipescan::log::kCategories) {
+    pipescan::log::setLevel(category, levels.levelOf(category));
+  }
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  pipescan::log::initialize("pipescan-button");  // plain lines, or the journal's under systemd
   std::string file = "/etc/pipescan/pipescand.toml";
   std::string bus;
   for (int i = 1; i < argc; ++i) {
@@ -55,21 +67,23 @@ int main(int argc, char** argv) {
     pipescan::service::ShutdownSignals signals;  // before any thread
     pipescan::service::ServiceNotifier notifier;
     const pipescan::config::DaemonConfig config = pipescan::config::loadDaemonConfig(file);
+    applyLogLevels(config.log);
     std::string error;
     auto units = pipescan::hardware::SystemdUnitControl::connect(bus, error);
     if (!units) {
-      std::fprintf(stderr, "pipescan-button: %s\n", error.c_str());
+      PIPESCAN_LOG(Service, Error, "%s", error.c_str());
       return 1;
     }
     pipescan::hardware::LibgpiodChipOpener opener;
     pipescan::hardware::MonotonicClock clock;
-    pipescan::hardware::ButtonService button(opener, *units, config.button, clock, log);
+    pipescan::hardware::ButtonService button(
+        opener, *units, pipescan::daemon::buttonOptions(config.button), clock, logLine);
     if (!button.open(error)) {
       // Not fatal: the chip may appear later (a driver loading late); step() retries.
-      log("button: " + error + "; retrying");
+      logLine("button: " + error + "; retrying");
     } else {
-      log("button: watching line " + std::to_string(config.button.line) + " of " +
-          config.button.chip + " for " + config.button.unit);
+      logLine("button: watching line " + std::to_string(config.button.line) + " of " +
+              config.button.chip + " for " + config.button.unit);
     }
     notifier.ready();
     notifier.status("watching the button for " + config.button.unit);
@@ -79,10 +93,10 @@ int main(int argc, char** argv) {
     notifier.stopping();
     return 0;
   } catch (const pipescan::InputError& error) {
-    std::fprintf(stderr, "pipescan-button: error: %s\n", error.what());
+    PIPESCAN_LOG(Config, Error, "%s", error.what());
     return 2;
   } catch (const std::exception& error) {
-    std::fprintf(stderr, "pipescan-button: failed: %s\n", error.what());
+    PIPESCAN_LOG(Service, Error, "%s", error.what());
     return 1;
   }
 }

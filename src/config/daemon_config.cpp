@@ -99,7 +99,9 @@ void readButton(TableReader table, ButtonConfig& button) {
 
 void readScan(TableReader table, ScanConfig& scan) {
   table.readInteger("rays", scan.rays, 1000, 12000);
-  table.readChoice("plane", {"rig", "estimate"}, scan.plane);
+  const std::vector<std::string> planes = laserPlaneSourceNames();
+  const std::size_t current = scan.plane == profile::LaserPlaneSource::Estimate ? 1 : 0;
+  scan.plane = *laserPlaneSourceNamed(planes[table.readChoice("plane", planes, current)]);
   table.readPath("rig", scan.rigFile);
   table.finish();
 }
@@ -403,6 +405,16 @@ DaemonConfig loadDaemonConfig(const std::filesystem::path& file,
   DaemonConfig config = parse(text.str(), file.string(), base, overrides, nullptr);
   config.file = file;
   return config;
+}
+
+std::optional<profile::LaserPlaneSource> laserPlaneSourceNamed(std::string_view name) {
+  if (name == "rig") return profile::LaserPlaneSource::RigIfPresent;
+  if (name == "estimate") return profile::LaserPlaneSource::Estimate;
+  return std::nullopt;
+}
+
+std::vector<std::string> laserPlaneSourceNames() {
+  return {"rig", "estimate"};
 }
 
 std::vector<std::string> daemonConfigKeys() {

@@ -16,8 +16,7 @@
 #include "pipescan/common/input_error.h"
 #include "pipescan/common/log.h"
 #include "pipescan/common/monotonic_clock.h"
-#include "pipescan/hardware/hardware_frame_source.h"
-#include "pipescan/io/rig_file.h"
+#include "pipescan/daemon/options_from_config.h"
 #include "pipescan/pipeline/pipeline.h"
 #include "pipescan/pipeline/stage_table.h"
 #include "pipescan/pipeline/tether_sink.h"
@@ -26,9 +25,6 @@
 #include "pipescan/service/shutdown_signals.h"
 #include "pipescan/service/stage_supervisor.h"
 #include "pipescan/service/stall_injector.h"
-#include "pipescan/sim/scenario.h"
-#include "pipescan/source/replay_source.h"
-#include "pipescan/source/sim_source.h"
 #include "pipescan/tether/backfill_server.h"
 #include "pipescan/tether/control_server.h"
 #include "pipescan/tether/publisher.h"
@@ -38,48 +34,6 @@
 namespace pipescan::daemon {
 
 namespace {
-
-std::unique_ptr<source::FrameSource> makeSource(const config::DaemonConfig& config) {
-  switch (config.source) {
-    case config::SourceKind::Sim: {
-      sim::ScenarioParams params = sim::makeScenario(config.sim.scenario);
-      if (!config.sim.overrides.empty()) sim::applyScenarioFile(params, config.sim.overrides);
-      params.seed = config.sim.seed;
-      params.fps = config.sim.fps;
-      if (config.sim.frames > 0) params.frameCount = config.sim.frames;
-      return std::make_unique<source::SimFrameSource>(
-          params, source::SimSourceOptions{.paced = config.sim.paced,
-                                           .frames = params.frameCount,
-                                           .prerender = config.sim.prerender,
-                                           .renderThreads = config.sim.renderThreads});
-    }
-    case config::SourceKind::Replay:
-      return std::make_unique<source::ReplayFrameSource>(
-          config.replay.run, source::ReplaySourceOptions{.realTime = config.replay.realtime,
-                                                         .loop = config.replay.loop});
-    case config::SourceKind::V4l2:
-      return hardware::makeHardwareFrameSource(config, io::loadRig(config.scan.rigFile));
-  }
-  throw InputError(config.file.string() + ": unknown source.kind");
-}
-
-profile::ScanCoreOptions scanOptions(const config::DaemonConfig& config) {
-  profile::ScanCoreOptions options;
-  options.rayCount = config.scan.rays;
-  options.planeSource = config.scan.plane == "estimate" ? profile::LaserPlaneSource::Estimate
-                                                        : profile::LaserPlaneSource::RigIfPresent;
-  return options;
-}
-
-record::RecorderOptions recorderOptions(const config::DaemonConfig& config) {
-  record::RecorderOptions options;
-  options.enabled = config.recorder.enabled;
-  options.directory = config.recorder.directory;
-  options.rotateBytes = static_cast<std::uint64_t>(config.recorder.rotateMb * 1024.0 * 1024.0);
-  options.rotateAgeNs = static_cast<std::uint64_t>(config.recorder.rotateMinutes * 60e9);
-  options.minFreeBytes = static_cast<std::uint64_t>(config.recorder.minFreeMb * 1024.0 * 1024.0);
-  return options;
-}
 
 // PIPESCAN_FAULT_TETHER_OUTAGE=START@DURATION (seconds after start; tests only): nothing goes on
 // the tether for DURATION seconds from START on, as in a tether outage; the recorder still gets
@@ -267,7 +221,7 @@ int runDaemon(const config::DaemonConfig& config) {
   PIPESCAN_LOG(Config, Info, "config %s", config.file.c_str());
   PIPESCAN_LOG(Service, Info, "%s", notifier.describe().c_str());
 
-  std::unique_ptr<source::FrameSource> source = makeSource(config);
+  std::unique_ptr<source::FrameSource> source = makeFrameSource(config);
   PIPESCAN_LOG(Daemon, Info, "source: %s", source->description().c_str());
 
   std::unique_ptr<tether::Publisher> publisher;
@@ -308,13 +262,7 @@ int runDaemon(const config::DaemonConfig& config) {
   }
 
   service::StallInjector injector;
-  pipeline::PipelineOptions options;
-  options.scan = scanOptions(config);
-  options.pipeline = config.pipeline;
-  options.threads = config.threads;
-  options.startMeasuring = config.service.startScanning;
-  // Raw frame sets only go to the recorder.
-  options.rawEveryNth = config.recorder.enabled ? config.recorder.rawEveryNth : 0;
+  pipeline::PipelineOptions options = pipelineOptions(config);  // raw sets: for the recorder only
   if (injector.armFromEnvironment(std::chrono::steady_clock::now())) {
     injector.validateStage(pipeline::stageNames());
     PIPESCAN_LOG(Service, Notice, "fault injection armed: %s",

@@ -12,35 +12,37 @@ constexpr int kEventBatch = 16;
 
 }  // namespace
 
-ButtonService::ButtonService(GpioChipOpener& opener, UnitControl& units,
-                             config::ButtonConfig config, Clock& clock,
-                             std::function<void(const std::string&)> log)
+ButtonService::ButtonService(GpioChipOpener& opener, UnitControl& units, ButtonOptions options,
+                             Clock& clock, std::function<void(const std::string&)> log)
     : opener_(opener),
       units_(units),
-      config_(std::move(config)),
+      options_(std::move(options)),
       clock_(clock),
       log_(std::move(log)),
-      debouncer_(config_.debounceMs, config_.longPressMs),
+      debouncer_(options_.debounceMs, options_.longPressMs),
       events_(kEventBatch) {}
 
 bool ButtonService::open(std::string& error) {
   line_.reset();
-  chip_ = opener_.open(config_.chip, error);
+  chip_ = opener_.open(options_.chip, error);
   if (!chip_) return false;
-  line_ = chip_->requestBothEdges({config_.line}, "pipescan-button", config_.activeLow, error);
+  line_ = chip_->requestBothEdges({options_.line}, "pipescan-button", options_.activeLow, error);
   if (!line_) {
-    error += " ([button] chip, line)";
+    error +=
+        " (" +
+        (options_.nameSetting ? options_.nameSetting("chip, line") : "button setting chip, line") +
+        ")";
     return false;
   }
   if (!line_->levels(levels_) || levels_.size() != 1) {
-    error = "cannot read line " + std::to_string(config_.line) + " of " + config_.chip + ": " +
+    error = "cannot read line " + std::to_string(options_.line) + " of " + options_.chip + ": " +
             std::strerror(errno);
     line_.reset();
     return false;
   }
   // A button held while the service (re)starts is not a press: wait for its release.
   debouncer_ =
-      ButtonDebouncer(config_.debounceMs, config_.longPressMs, levels_[0] != 0, clock_.nowNs());
+      ButtonDebouncer(options_.debounceMs, options_.longPressMs, levels_[0] != 0, clock_.nowNs());
   backoff_.succeeded();
   return true;
 }
@@ -59,7 +61,7 @@ void ButtonService::act(const ButtonEvent& event) {
   std::string error;
   if (event.kind == ButtonEvent::Kind::ShortPress) {
     ++counters_.shortPresses;
-    const std::string state = units_.activeState(config_.unit, error);
+    const std::string state = units_.activeState(options_.unit, error);
     if (state.empty()) {
       ++counters_.errors;
       if (log_) log_("button: short press, but " + error);
@@ -67,7 +69,7 @@ void ButtonService::act(const ButtonEvent& event) {
     }
     const bool running = state == "active" || state == "activating" || state == "reloading";
     const bool ok =
-        running ? units_.stopUnit(config_.unit, error) : units_.startUnit(config_.unit, error);
+        running ? units_.stopUnit(options_.unit, error) : units_.startUnit(options_.unit, error);
     if (!ok) {
       ++counters_.errors;
       if (log_) log_("button: " + error);
@@ -76,17 +78,17 @@ void ButtonService::act(const ButtonEvent& event) {
     ++(running ? counters_.stops : counters_.starts);
     if (log_) {
       log_("button: short press: " + std::string(running ? "stopping " : "starting ") +
-           config_.unit + " (was " + state + ")");
+           options_.unit + " (was " + state + ")");
     }
   } else if (event.kind == ButtonEvent::Kind::LongPress) {
     ++counters_.longPresses;
-    if (!units_.stopUnit(config_.unit, error)) {
+    if (!units_.stopUnit(options_.unit, error)) {
       ++counters_.errors;
       if (log_) log_("button: " + error);
       return;
     }
     ++counters_.stops;
-    if (log_) log_("button: long press: stopping " + config_.unit);
+    if (log_) log_("button: long press: stopping " + options_.unit);
   }
 }
 
@@ -102,21 +104,22 @@ bool ButtonService::step(std::chrono::nanoseconds maxWait) {
       fault(error);
       return false;
     }
-    if (log_) log_("button: watching line " + std::to_string(config_.line) + " of " + config_.chip);
+    if (log_)
+      log_("button: watching line " + std::to_string(options_.line) + " of " + options_.chip);
   }
   const std::int64_t nowNs = clock_.nowNs();
   const std::int64_t untilDeadline = debouncer_.nextDeadlineNs() - nowNs;
   const std::int64_t waitNs = std::clamp<std::int64_t>(untilDeadline, 0, maxWait.count());
   const int ready = line_->wait(std::chrono::nanoseconds(waitNs));
   if (ready < 0) {
-    fault("lost line " + std::to_string(config_.line) + " of " + config_.chip + " (" +
+    fault("lost line " + std::to_string(options_.line) + " of " + options_.chip + " (" +
           std::strerror(errno) + ")");
     return false;
   }
   if (ready > 0) {
     const int count = line_->read(events_.data(), kEventBatch);
     if (count < 0) {
-      fault("reading line " + std::to_string(config_.line) + " failed (" + std::strerror(errno) +
+      fault("reading line " + std::to_string(options_.line) + " failed (" + std::strerror(errno) +
             ")");
       return false;
     }

@@ -25,7 +25,7 @@ EncoderReader::EncoderReader(GpioChipOpener& opener, EncoderReaderOptions option
       clock_(clock),
       events_(kEventBatch),
       backoff_(options_.retryInitialNs, options_.retryMaximumNs),
-      decoder_(options_.config.reverse),
+      decoder_(options_.reverse),
       track_(options_.historyEdges, options_.mmPerCount) {
   levels_.reserve(2);
 }
@@ -53,21 +53,22 @@ void EncoderReader::fault(const std::string& why) {
 }
 
 bool EncoderReader::open() {
-  const config::EncoderConfig& config = options_.config;
   std::string error;
-  chip_ = opener_.open(config.chip, error);
+  chip_ = opener_.open(options_.chip, error);
   if (!chip_) {
     fault(error);
     return false;
   }
-  lines_ = chip_->requestBothEdges({config.lineA, config.lineB}, options_.consumer, false, error);
+  lines_ =
+      chip_->requestBothEdges({options_.lineA, options_.lineB}, options_.consumer, false, error);
   if (!lines_) {
-    fault(error + " ([encoder] line_a, line_b)");
+    fault(error + " (" +
+          (options_.nameSetting ? options_.nameSetting("lines") : "encoder setting lines") + ")");
     return false;
   }
   if (!lines_->levels(levels_) || levels_.size() != 2) {
-    fault("cannot read the levels of lines " + std::to_string(config.lineA) + "," +
-          std::to_string(config.lineB) + " of " + config.chip + ": " + errnoName(errno));
+    fault("cannot read the levels of lines " + std::to_string(options_.lineA) + "," +
+          std::to_string(options_.lineB) + " of " + options_.chip + ": " + errnoName(errno));
     return false;
   }
   backoff_.succeeded();
@@ -78,8 +79,8 @@ bool EncoderReader::open() {
   if (recovered) ++health_.reconnects;  // recovered from a fault (also a failed start)
   everOpened_ = true;
   health_.faulted = false;
-  health_.state = "counting (" + chip_->name() + " lines " + std::to_string(config.lineA) + "," +
-                  std::to_string(config.lineB) + ")";
+  health_.state = "counting (" + chip_->name() + " lines " + std::to_string(options_.lineA) + "," +
+                  std::to_string(options_.lineB) + ")";
   if (recovered) PIPESCAN_LOG(Hardware, Notice, "encoder: %s again", health_.state.c_str());
   return true;
 }
@@ -90,20 +91,20 @@ int EncoderReader::pollOnce(std::chrono::nanoseconds timeout) {
   }
   const int ready = lines_->wait(timeout);
   if (ready < 0) {
-    fault("lost " + options_.config.chip + " (" + errnoName(errno) + ")");
+    fault("lost " + options_.chip + " (" + errnoName(errno) + ")");
     return -1;
   }
   if (ready == 0) return 0;
   const int count = lines_->read(events_.data(), kEventBatch);
   if (count < 0) {
-    fault("reading " + options_.config.chip + " failed (" + errnoName(errno) + ")");
+    fault("reading " + options_.chip + " failed (" + errnoName(errno) + ")");
     return -1;
   }
   std::lock_guard lock(mutex_);
   for (int i = 0; i < count; ++i) {
     const GpioEdgeEvent& event = events_[static_cast<std::size_t>(i)];
-    if (event.offset != options_.config.lineA && event.offset != options_.config.lineB) continue;
-    decoder_.edge(event.offset == options_.config.lineB, event.rising);
+    if (event.offset != options_.lineA && event.offset != options_.lineB) continue;
+    decoder_.edge(event.offset == options_.lineB, event.rising);
     track_.record(event.timestampNs, decoder_.counts());
   }
   return count;

@@ -14,9 +14,10 @@ namespace {
 /// dependency order so that the source is destroyed before the encoder and the device.
 class HardwareFrameSource final : public source::FrameSource {
  public:
-  HardwareFrameSource(const config::DaemonConfig& config, const geometry::Rig& rig)
-      : encoder_(opener_, encoderOptions(config, rig), clock_),
-        source_(device_, rig, sourceOptions(config), &encoder_, clock_) {
+  HardwareFrameSource(const V4l2FrameSourceOptions& cameras, EncoderReaderOptions encoder,
+                      const geometry::Rig& rig)
+      : encoder_(opener_, withRigScale(std::move(encoder), rig), clock_),
+        source_(device_, rig, cameras, &encoder_, clock_) {
     encoder_.start();
   }
   ~HardwareFrameSource() override {
@@ -32,17 +33,8 @@ class HardwareFrameSource final : public source::FrameSource {
   source::SourceHealth health() const override { return source_.health(); }
 
  private:
-  static EncoderReaderOptions encoderOptions(const config::DaemonConfig& config,
-                                             const geometry::Rig& rig) {
-    EncoderReaderOptions options;
-    options.config = config.encoder;
+  static EncoderReaderOptions withRigScale(EncoderReaderOptions options, const geometry::Rig& rig) {
     options.mmPerCount = rig.mmPerCount();
-    return options;
-  }
-  static V4l2FrameSourceOptions sourceOptions(const config::DaemonConfig& config) {
-    V4l2FrameSourceOptions options;
-    options.cameras = config.cameras;
-    options.y16ShiftBits = config.cameras.y16ShiftBits;
     return options;
   }
 
@@ -55,9 +47,10 @@ class HardwareFrameSource final : public source::FrameSource {
 
 }  // namespace
 
-std::unique_ptr<source::FrameSource> makeHardwareFrameSource(const config::DaemonConfig& config,
+std::unique_ptr<source::FrameSource> makeHardwareFrameSource(const V4l2FrameSourceOptions& cameras,
+                                                             EncoderReaderOptions encoder,
                                                              const geometry::Rig& rig) {
-  return std::make_unique<HardwareFrameSource>(config, rig);
+  return std::make_unique<HardwareFrameSource>(cameras, std::move(encoder), rig);
 }
 
 }  // namespace pipescan::hardware

@@ -57,11 +57,22 @@ bool pixelFormatFromName(const std::string& name, PixelFormat& format) {
 
 V4l2Camera::V4l2Camera(V4l2Device& device, V4l2CameraOptions options)
     : device_(device), options_(std::move(options)) {
-  path_ = ResolvedDevicePath{options_.config.device, options_.config.device};
+  path_ = ResolvedDevicePath{options_.settings.device, options_.settings.device};
 }
 
 V4l2Camera::~V4l2Camera() {
   close();
+}
+
+std::string nameCameraSetting(const CameraSettingNamer& namer, const std::string& role,
+                              const std::string& setting) {
+  if (namer) return namer(role, setting);
+  const std::string camera = role.empty() ? "cameras" : role + " camera";
+  return setting.empty() ? camera + " settings" : camera + " setting " + setting;
+}
+
+std::string V4l2Camera::settingName(const std::string& setting) const {
+  return nameCameraSetting(options_.nameSetting, options_.role, setting);
 }
 
 std::string V4l2Camera::name() const {
@@ -69,9 +80,9 @@ std::string V4l2Camera::name() const {
 }
 
 std::string V4l2Camera::asked() const {
-  const config::CameraConfig& config = options_.config;
-  return config.format + " " + std::to_string(config.width) + "x" + std::to_string(config.height) +
-         "@" + formatFps(config.fps);
+  const V4l2CameraSettings& settings = options_.settings;
+  return settings.format + " " + std::to_string(settings.width) + "x" +
+         std::to_string(settings.height) + "@" + formatFps(settings.fps);
 }
 
 CameraResult V4l2Camera::fail(int error, const std::string& message) {
@@ -82,7 +93,7 @@ CameraResult V4l2Camera::fail(int error, const std::string& message) {
 
 CameraResult V4l2Camera::open() {
   close();
-  path_ = resolveDevicePath(options_.config.device);
+  path_ = resolveDevicePath(options_.settings.device);
   CameraResult result = openNode();
   if (!result.ok()) return result;
   for (auto step :
@@ -96,9 +107,9 @@ CameraResult V4l2Camera::open() {
 }
 
 CameraResult V4l2Camera::openNode() {
-  if (options_.config.device.empty()) {
+  if (options_.settings.device.empty()) {
     return fail(ENOENT, options_.role + " camera: no device configured; set " +
-                            options_.configTable + " device (see `pipescan devices`)");
+                            settingName("device") + " (see `pipescan devices`)");
   }
   fd_ = device_.open(path_.node, O_RDWR | O_NONBLOCK);
   if (fd_ >= 0) return {};
@@ -140,21 +151,21 @@ CameraResult V4l2Camera::checkCapabilities() {
 }
 
 CameraResult V4l2Camera::negotiateFormat() {
-  const config::CameraConfig& config = options_.config;
+  const V4l2CameraSettings& settings = options_.settings;
   PixelFormat format{};
-  if (!pixelFormatFromName(config.format, format)) {
-    return fail(EINVAL, options_.configTable + " format = \"" + config.format +
+  if (!pixelFormatFromName(settings.format, format)) {
+    return fail(EINVAL, settingName("format") + " = \"" + settings.format +
                             "\" is not supported; use GREY or Y16 (IR), YUYV or MJPG (colour)");
   }
   const std::uint32_t fourcc = fourccOf(format);
   const std::string offers = name() + " offers " + description_.offersSummary() + "; config asks " +
-                             asked() + " (" + options_.configTable + ")";
+                             asked() + " (" + settingName("") + ")";
   bool offered = false;
   for (const V4l2FormatDescription& entry : description_.formats) {
     if (entry.fourcc != fourcc) continue;
     for (const V4l2FrameSize& size : entry.sizes) {
-      if (!size.contains(config.width, config.height)) continue;
-      offered = offered || (size.fps.empty() && size.maxFps == 0.0) || size.offersFps(config.fps);
+      if (!size.contains(settings.width, settings.height)) continue;
+      offered = offered || (size.fps.empty() && size.maxFps == 0.0) || size.offersFps(settings.fps);
     }
     if (entry.sizes.empty()) offered = true;  // driver cannot enumerate sizes: S_FMT decides
   }
@@ -162,8 +173,8 @@ CameraResult V4l2Camera::negotiateFormat() {
 
   v4l2_format request{};
   request.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-  request.fmt.pix.width = static_cast<std::uint32_t>(config.width);
-  request.fmt.pix.height = static_cast<std::uint32_t>(config.height);
+  request.fmt.pix.width = static_cast<std::uint32_t>(settings.width);
+  request.fmt.pix.height = static_cast<std::uint32_t>(settings.height);
   request.fmt.pix.pixelformat = fourcc;
   request.fmt.pix.field = V4L2_FIELD_NONE;
   if (device_.ioctl(fd_, VIDIOC_S_FMT, &request) < 0) {
@@ -175,24 +186,24 @@ CameraResult V4l2Camera::negotiateFormat() {
     return fail(error, name() + ": VIDIOC_S_FMT " + asked() + " failed: " + errnoText(error));
   }
   if (request.fmt.pix.pixelformat != fourcc ||
-      request.fmt.pix.width != static_cast<std::uint32_t>(config.width) ||
-      request.fmt.pix.height != static_cast<std::uint32_t>(config.height)) {
+      request.fmt.pix.width != static_cast<std::uint32_t>(settings.width) ||
+      request.fmt.pix.height != static_cast<std::uint32_t>(settings.height)) {
     return fail(EINVAL, name() + " set " + fourccName(request.fmt.pix.pixelformat) + " " +
                             std::to_string(request.fmt.pix.width) + "x" +
                             std::to_string(request.fmt.pix.height) + " instead; " + offers);
   }
   layout_.format = format;
-  layout_.width = config.width;
-  layout_.height = config.height;
-  const int minimumStride = format == PixelFormat::Grey   ? config.width
+  layout_.width = settings.width;
+  layout_.height = settings.height;
+  const int minimumStride = format == PixelFormat::Grey   ? settings.width
                             : format == PixelFormat::Mjpg ? 0
-                                                          : 2 * config.width;
+                                                          : 2 * settings.width;
   layout_.bytesPerLine = std::max(minimumStride, static_cast<int>(request.fmt.pix.bytesperline));
   return {};
 }
 
 CameraResult V4l2Camera::setFrameRate() {
-  const double wanted = options_.config.fps;
+  const double wanted = options_.settings.fps;
   fps_ = wanted;
   v4l2_streamparm parameters{};
   parameters.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
@@ -220,25 +231,24 @@ CameraResult V4l2Camera::setFrameRate() {
 }
 
 CameraResult V4l2Camera::setControl(const std::string& key, std::int64_t value,
-                                    const std::string& configKey) {
+                                    const std::string& setting) {
   const V4l2ControlDescription* control = description_.findControl(key);
   if (control == nullptr) {
     std::string known;
     for (const V4l2ControlDescription& entry : description_.controls) {
       known += (known.empty() ? "" : ", ") + entry.key;
     }
-    return fail(EINVAL, options_.configTable + " " + configKey + ": " + name() +
-                            " has no control '" + key +
+    return fail(EINVAL, settingName(setting) + ": " + name() + " has no control '" + key +
                             "' (it has: " + (known.empty() ? "none" : known) + ")");
   }
   if (control->readOnly) {
-    return fail(EACCES, options_.configTable + " " + configKey + ": control '" + control->key +
-                            "' of " + name() + " is read-only");
+    return fail(EACCES, settingName(setting) + ": control '" + control->key + "' of " + name() +
+                            " is read-only");
   }
   const std::int64_t step = control->step > 0 ? control->step : 1;
   if (value < control->minimum || value > control->maximum ||
       (value - control->minimum) % step != 0) {
-    return fail(ERANGE, options_.configTable + " " + configKey + " = " + std::to_string(value) +
+    return fail(ERANGE, settingName(setting) + " = " + std::to_string(value) +
                             " is out of range for control '" + control->key + "' of " + name() +
                             ": " + std::to_string(control->minimum) + ".." +
                             std::to_string(control->maximum) + " step " + std::to_string(step) +
@@ -249,7 +259,7 @@ CameraResult V4l2Camera::setControl(const std::string& key, std::int64_t value,
   set.value = static_cast<std::int32_t>(value);
   if (device_.ioctl(fd_, VIDIOC_S_CTRL, &set) < 0) {
     const int error = errno;
-    return fail(error, options_.configTable + " " + configKey + ": setting '" + control->key +
+    return fail(error, settingName(setting) + ": setting '" + control->key +
                            "' = " + std::to_string(value) + " on " + name() +
                            " failed: " + errnoText(error));
   }
@@ -257,28 +267,28 @@ CameraResult V4l2Camera::setControl(const std::string& key, std::int64_t value,
 }
 
 CameraResult V4l2Camera::applyControls() {
-  const config::CameraConfig& config = options_.config;
+  const V4l2CameraSettings& settings = options_.settings;
   CameraResult result;
-  if (config.exposureUs > 0) {
+  if (settings.exposureUs > 0) {
     // Manual exposure first (auto_exposure = 1, V4L2_EXPOSURE_MANUAL), then the time, whose unit
     // is 100 us (V4L2_CID_EXPOSURE_ABSOLUTE).
     if (description_.findControl("auto_exposure") != nullptr) {
       result = setControl("auto_exposure", V4L2_EXPOSURE_MANUAL, "exposure_us");
       if (!result.ok()) return result;
     }
-    result = setControl("exposure_time_absolute", std::max(1, config.exposureUs / 100),
+    result = setControl("exposure_time_absolute", std::max(1, settings.exposureUs / 100),
                         "exposure_us (in 100 us units)");
     if (!result.ok()) return result;
   }
-  if (config.gain >= 0) {
+  if (settings.gain >= 0) {
     if (description_.findControl("gain_automatic") != nullptr) {
       result = setControl("gain_automatic", 0, "gain");
       if (!result.ok()) return result;
     }
-    result = setControl("gain", config.gain, "gain");
+    result = setControl("gain", settings.gain, "gain");
     if (!result.ok()) return result;
   }
-  for (const auto& [key, value] : config.controls) {
+  for (const auto& [key, value] : settings.controls) {
     result = setControl(key, value, "controls." + key);
     if (!result.ok()) return result;
   }
@@ -287,12 +297,12 @@ CameraResult V4l2Camera::applyControls() {
 
 CameraResult V4l2Camera::mapBuffers() {
   v4l2_requestbuffers request{};
-  request.count = static_cast<std::uint32_t>(options_.config.buffers);
+  request.count = static_cast<std::uint32_t>(options_.settings.buffers);
   request.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
   request.memory = V4L2_MEMORY_MMAP;
   if (device_.ioctl(fd_, VIDIOC_REQBUFS, &request) < 0) {
     const int error = errno;
-    return fail(error, name() + ": VIDIOC_REQBUFS " + std::to_string(options_.config.buffers) +
+    return fail(error, name() + ": VIDIOC_REQBUFS " + std::to_string(options_.settings.buffers) +
                            " mmap buffers failed: " + errnoText(error));
   }
   if (request.count < 2) {

@@ -18,11 +18,11 @@ std::string sizeText(int width, int height) {
   return std::to_string(width) + "x" + std::to_string(height);
 }
 
-void requireSize(const config::CameraConfig& camera, const std::string& table, int width,
-                 int height, const std::string& rigCamera) {
+void requireSize(const V4l2CameraSettings& camera, const std::string& table, int width, int height,
+                 const std::string& rigCamera) {
   if (camera.width == width && camera.height == height) return;
-  throw InputError(table + " width x height = " + sizeText(camera.width, camera.height) +
-                   " but rig.yaml's " + rigCamera + " camera is " + sizeText(width, height) +
+  throw InputError(table + " = " + sizeText(camera.width, camera.height) + " but rig.yaml's " +
+                   rigCamera + " camera is " + sizeText(width, height) +
                    ": configure the size the rig was calibrated at");
 }
 
@@ -36,18 +36,20 @@ V4l2FrameSource::V4l2FrameSource(V4l2Device& device, const geometry::Rig& rig,
       options_(std::move(options)),
       encoder_(encoder),
       clock_(clock),
-      assembler_(FrameSetAssemblerOptions{options_.cameras.pairToleranceMs,
-                                          !options_.cameras.colour.device.empty(),
+      assembler_(FrameSetAssemblerOptions{options_.pairToleranceMs, !options_.colour.device.empty(),
                                           std::clamp(options_.slotsPerStream, 2, 8)}),
       backoff_(options_.retryInitialNs, options_.retryMaximumNs) {
-  const config::CamerasConfig& cameras = options_.cameras;
-  auto add = [&](const config::CameraConfig& camera, const std::string& role,
-                 const std::string& table, Stream first, bool sideBySide, ImageTarget target) {
+  const V4l2FrameSourceOptions& cameras = options_;
+  const auto setting = [&](const std::string& role, const std::string& name) {
+    return nameCameraSetting(options_.nameSetting, role, name);
+  };
+  auto add = [&](const V4l2CameraSettings& camera, const std::string& role, Stream first,
+                 bool sideBySide, ImageTarget target) {
     V4l2CameraOptions cameraOptions;
     cameraOptions.role = role;
-    cameraOptions.configTable = table;
-    cameraOptions.config = camera;
+    cameraOptions.settings = camera;
     cameraOptions.y16ShiftBits = options_.y16ShiftBits;
+    cameraOptions.nameSetting = options_.nameSetting;
     Device entry;
     entry.camera = std::make_unique<V4l2Camera>(v4l2_, cameraOptions);
     entry.first = first;
@@ -55,29 +57,33 @@ V4l2FrameSource::V4l2FrameSource(V4l2Device& device, const geometry::Rig& rig,
     entry.target = target;
     devices_.push_back(std::move(entry));
   };
-  if (cameras.layout == config::CamerasConfig::Layout::SideBySide) {
-    requireSize(cameras.stereo, "[cameras.stereo]", 2 * rig_.left.widthPx, rig_.left.heightPx,
-                "left (twice its width, side by side)");
+  if (cameras.layout == CameraLayout::SideBySide) {
+    requireSize(cameras.stereo, setting("stereo", "width x height"), 2 * rig_.left.widthPx,
+                rig_.left.heightPx, "left (twice its width, side by side)");
     if (rig_.right.widthPx != rig_.left.widthPx || rig_.right.heightPx != rig_.left.heightPx) {
-      throw InputError(
-          "[cameras] layout = \"side-by-side\" needs equal IR image sizes, but "
-          "rig.yaml's left is " +
-          sizeText(rig_.left.widthPx, rig_.left.heightPx) + " and right " +
-          sizeText(rig_.right.widthPx, rig_.right.heightPx));
+      throw InputError(setting("", "layout") +
+                       " = \"side-by-side\" needs equal IR image sizes, but "
+                       "rig.yaml's left is " +
+                       sizeText(rig_.left.widthPx, rig_.left.heightPx) + " and right " +
+                       sizeText(rig_.right.widthPx, rig_.right.heightPx));
     }
     if (cameras.stereo.format == "YUYV" && cameras.stereo.width % 4 != 0) {
-      throw InputError("[cameras.stereo] width must be a multiple of 4 for YUYV side by side");
+      throw InputError(setting("stereo", "width") +
+                       " must be a multiple of 4 for YUYV side by side");
     }
-    add(cameras.stereo, "stereo", "[cameras.stereo]", Stream::Left, true, ImageTarget::Grey);
+    add(cameras.stereo, "stereo", Stream::Left, true, ImageTarget::Grey);
   } else {
-    requireSize(cameras.left, "[cameras.left]", rig_.left.widthPx, rig_.left.heightPx, "left");
-    requireSize(cameras.right, "[cameras.right]", rig_.right.widthPx, rig_.right.heightPx, "right");
-    add(cameras.left, "left", "[cameras.left]", Stream::Left, false, ImageTarget::Grey);
-    add(cameras.right, "right", "[cameras.right]", Stream::Right, false, ImageTarget::Grey);
+    requireSize(cameras.left, setting("left", "width x height"), rig_.left.widthPx,
+                rig_.left.heightPx, "left");
+    requireSize(cameras.right, setting("right", "width x height"), rig_.right.widthPx,
+                rig_.right.heightPx, "right");
+    add(cameras.left, "left", Stream::Left, false, ImageTarget::Grey);
+    add(cameras.right, "right", Stream::Right, false, ImageTarget::Grey);
   }
   if (!cameras.colour.device.empty()) {
-    requireSize(cameras.colour, "[cameras.colour]", rig_.rgb.widthPx, rig_.rgb.heightPx, "rgb");
-    add(cameras.colour, "colour", "[cameras.colour]", Stream::Colour, false, ImageTarget::Bgr);
+    requireSize(cameras.colour, setting("colour", "width x height"), rig_.rgb.widthPx,
+                rig_.rgb.heightPx, "rgb");
+    add(cameras.colour, "colour", Stream::Colour, false, ImageTarget::Bgr);
   }
   pollFds_.resize(devices_.size());
   health_.state = "starting: cameras not opened yet";
@@ -90,7 +96,7 @@ V4l2FrameSource::~V4l2FrameSource() {
 std::string V4l2FrameSource::description() const {
   std::string text = "v4l2";
   for (const Device& device : devices_) {
-    text += " " + device.camera->options().role + "=" + device.camera->options().config.device;
+    text += " " + device.camera->options().role + "=" + device.camera->options().settings.device;
   }
   return text;
 }
@@ -104,7 +110,7 @@ std::string V4l2FrameSource::streamingState() const {
   std::string text = "streaming (";
   for (std::size_t i = 0; i < devices_.size(); ++i) {
     const V4l2Camera& camera = *devices_[i].camera;
-    text += (i ? ", " : "") + camera.name() + " " + camera.options().config.format + " " +
+    text += (i ? ", " : "") + camera.name() + " " + camera.options().settings.format + " " +
             sizeText(camera.layout().width, camera.layout().height) + "@" + formatFps(camera.fps());
   }
   return text + ")";

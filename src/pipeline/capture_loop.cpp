@@ -21,7 +21,7 @@ constexpr const char* kOwnSlot = "capture took this slot from the pool it gives 
 }  // namespace
 
 CaptureLoop::CaptureLoop(source::FrameSource& source, std::vector<FrameSlot>& frames,
-                         SlotPool& freeFrames, FrameQueue& output, config::DropPolicy drop,
+                         SlotPool& freeFrames, FrameQueue& output, DropPolicy drop,
                          bool startMeasuring, ItemHook hook)
     : StageLoop(StageId::Capture, hook),
       source_(source),
@@ -126,7 +126,7 @@ void CaptureLoop::queueOrDrop(std::uint32_t slot) {
     heartbeat_.countDropped();
     held_ = slot;
   } else if (!output_.push(slot)) {
-    if (drop_ == config::DropPolicy::DropOldest) {
+    if (drop_ == DropPolicy::DropOldest) {
       held_ = slot;
       output_.requestSkipOldest();
     } else {

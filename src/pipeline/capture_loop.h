@@ -9,7 +9,7 @@
 #include "pipeline/frame_queue.h"
 #include "pipeline/pool_slots.h"
 #include "pipeline/stage_loop.h"
-#include "pipescan/config/daemon_config.h"
+#include "pipescan/pipeline/pipeline.h"
 #include "pipescan/pipeline/slot_pool.h"
 #include "pipescan/source/frame_source.h"
 
@@ -30,7 +30,7 @@ class CaptureLoop final : public StageLoop {
  public:
   /// Takes slots of `frames` from `freeFrames` (its owner) and queues them on `output`.
   CaptureLoop(source::FrameSource& source, std::vector<FrameSlot>& frames, SlotPool& freeFrames,
-              FrameQueue& output, config::DropPolicy drop, bool startMeasuring, ItemHook hook);
+              FrameQueue& output, DropPolicy drop, bool startMeasuring, ItemHook hook);
 
   /// Starts or pauses reading the source.
   void setMeasuring(bool measuring) { measuring_.store(measuring, std::memory_order_release); }
@@ -57,7 +57,7 @@ class CaptureLoop final : public StageLoop {
   std::vector<FrameSlot>& frames_;
   SlotPool& freeFrames_;
   FrameQueue& output_;
-  const config::DropPolicy drop_;
+  const DropPolicy drop_;
   FrameSet scratch_;                   // what a real-time source is read into when no slot is free
   std::optional<std::uint32_t> held_;  // drop-oldest: captured, waiting for room in the queue
   std::int64_t lastHealthNs_ = 0;

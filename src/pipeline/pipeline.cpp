@@ -32,34 +32,6 @@ constexpr SlotPool::Returner kFramesFromStereo = 1;
 // Raw frame sets kept for the sink: one being recorded, one being filled.
 constexpr std::size_t kRawSlots = 2;
 
-void requireAtLeast(int value, int min, const char* key) {
-  if (value < min) {
-    throw InputError(std::string("pipeline option ") + key + " must be >= " + std::to_string(min) +
-                     ", got " + std::to_string(value));
-  }
-}
-
-const PipelineOptions& validated(const PipelineOptions& options) {
-  const config::PipelineConfig& pipeline = options.pipeline;
-  requireAtLeast(pipeline.framePool, 3, "frame_pool");
-  requireAtLeast(pipeline.ringPool, 3, "ring_pool");
-  requireAtLeast(pipeline.queueDepth, 1, "queue_depth");
-  if (pipeline.framePool < pipeline.queueDepth + 5) {
-    throw InputError("pipeline option frame_pool must be at least queue_depth + 5 = " +
-                     std::to_string(pipeline.queueDepth + 5) + ", got " +
-                     std::to_string(pipeline.framePool));
-  }
-  if (pipeline.stereoWorkers < 0 || pipeline.stereoWorkers > 3) {
-    throw InputError("pipeline option stereo_workers must be 0..3, got " +
-                     std::to_string(pipeline.stereoWorkers));
-  }
-  if (options.rawEveryNth < 0) {
-    throw InputError("pipeline option raw_every_nth must be >= 0, got " +
-                     std::to_string(options.rawEveryNth));
-  }
-  return options;
-}
-
 // Frame buffers get their sizes from the first frames each slot receives; the rig says what
 // they will be, so allocate them now and keep the per-frame path free of allocation.
 void allocateImages(const geometry::Rig& rig, FrameSet& frame) {
@@ -141,7 +113,7 @@ Pipeline::Wiring::Wiring(source::FrameSource& source, RingSink& sink,
 
 Pipeline::Pipeline(source::FrameSource& source, RingSink& sink, const PipelineOptions& options)
     : source_(source),
-      options_(validated(options)),
+      options_(options),
       wiring_(std::make_unique<Wiring>(source, sink, options_)) {
   warnings_.reserve(16);
 }
@@ -151,7 +123,7 @@ Pipeline::~Pipeline() {
   join();
 }
 
-void Pipeline::place(const std::string& name, const config::ThreadConfig& placement) {
+void Pipeline::place(const std::string& name, const ThreadPlacement& placement) {
   std::string warning = applyThreadPlacement(name, placement);
   if (!warning.empty()) {
     const std::lock_guard lock(warningsMutex_);
@@ -177,7 +149,7 @@ std::vector<std::string> Pipeline::start() {
   started_ = true;
   std::atomic<int> placed{0};
   const int workers = options_.pipeline.stereoWorkers;
-  auto spawn = [&](auto body, std::string name, const config::ThreadConfig& placement) {
+  auto spawn = [&](auto body, std::string name, const ThreadPlacement& placement) {
     threads_.emplace_back([this, body, name, placement, &placed] {
       place(name, placement);
       placed.fetch_add(1);

@@ -9,7 +9,7 @@
 
 namespace pipescan::pipeline {
 
-std::string applyThreadPlacement(const std::string& name, const config::ThreadConfig& placement) {
+std::string applyThreadPlacement(const std::string& name, const ThreadPlacement& placement) {
   std::string warning;
   pthread_setname_np(pthread_self(), name.substr(0, 15).c_str());
   if (placement.cpu >= 0) {
@@ -28,7 +28,7 @@ std::string applyThreadPlacement(const std::string& name, const config::ThreadCo
       }
     }
   }
-  if (placement.policy == config::SchedPolicy::Fifo) {
+  if (placement.policy == SchedPolicy::Fifo) {
     sched_param parameters{};
     parameters.sched_priority = placement.priority;
     if (const int error = pthread_setschedparam(pthread_self(), SCHED_FIFO, &parameters)) {
@@ -43,9 +43,9 @@ std::string applyThreadPlacement(const std::string& name, const config::ThreadCo
   return warning;
 }
 
-std::string describePlacement(const config::ThreadConfig& placement) {
+std::string describePlacement(const ThreadPlacement& placement) {
   std::string text = placement.cpu >= 0 ? "cpu " + std::to_string(placement.cpu) : "any cpu";
-  if (placement.policy == config::SchedPolicy::Fifo) {
+  if (placement.policy == SchedPolicy::Fifo) {
     text += ", fifo " + std::to_string(placement.priority);
   } else {
     text += ", other";

@@ -3,7 +3,6 @@
 #include <string>
 #include <thread>
 
-#include "pipescan/common/input_error.h"
 #include "pipescan/common/monotonic_clock.h"
 
 namespace pipescan::source {
@@ -22,11 +21,6 @@ void copyInto(const cv::Mat& from, cv::Mat& to) {
 
 SimFrameSource::SimFrameSource(const sim::ScenarioParams& params, const SimSourceOptions& options)
     : simulator_(std::make_unique<sim::Simulator>(params)), options_(options) {
-  if (options.frames < 0) throw InputError("sim source: frames must be >= 0");
-  if (options.prerender < 0 || options.prerender > 4096) {
-    throw InputError("sim source: prerender must be 0..4096, got " +
-                     std::to_string(options.prerender));
-  }
   frames_ = options.frames > 0 ? options.frames : params.frameCount;
   period_ = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / params.fps));
   const auto count = std::min<std::int64_t>(options.prerender, frames_);
@@ -34,10 +28,6 @@ SimFrameSource::SimFrameSource(const sim::ScenarioParams& params, const SimSourc
   // Each set starts empty, so each gets buffers of its own.
   for (std::int64_t k = 0; k < count; ++k) {
     simulator_->render(k, prerendered_[static_cast<std::size_t>(k)]);
-  }
-  if (options.renderThreads < 1 || options.renderThreads > 8) {
-    throw InputError("sim source: render_threads must be 1..8, got " +
-                     std::to_string(options.renderThreads));
   }
   if (prerendered_.empty() && options.renderThreads > 1) {
     slots_.resize(static_cast<std::size_t>(options.renderThreads));

@@ -114,7 +114,7 @@ TEST_CASE("every key is read into its member", "[config]") {
   CHECK(c.button.unit == "pipescand-test.service");
 
   CHECK(c.scan.rays == 6000);
-  CHECK(c.scan.plane == "estimate");
+  CHECK(c.scan.plane == profile::LaserPlaneSource::Estimate);
   CHECK(c.scan.rigFile == "/etc/pipescan/rig.yaml");  // absolute: kept
 
   CHECK(c.pipeline.framePool == 14);

@@ -56,7 +56,7 @@ struct ButtonBench {
   EmulatedGpioOpener opener;
   FakeSystemdManager manager;
   ManualClock clock{5'000 * kMs};
-  config::ButtonConfig config;
+  ButtonOptions config;
   std::vector<std::string> log;
 };
 

@@ -21,9 +21,9 @@ struct Bench {
       : gpio(std::make_shared<EmulatedGpio>("gpiochip0", "pinctrl-emulated",
                                             std::vector<std::string>{"ENC_A", "ENC_B", "BTN"})) {
     opener.add(gpio);
-    options.config.chip = "gpiochip0";
-    options.config.lineA = 0;
-    options.config.lineB = 1;
+    options.chip = "gpiochip0";
+    options.lineA = 0;
+    options.lineB = 1;
     options.retryInitialNs = 1'000'000;  // 1 ms on the manual clock
     options.mmPerCount = 0.05;
   }

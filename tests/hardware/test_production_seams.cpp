@@ -9,6 +9,8 @@
 #include <catch2/catch.hpp>
 
 #include "pipescan/common/input_error.h"
+#include "pipescan/config/daemon_config.h"
+#include "pipescan/daemon/options_from_config.h"
 #include "pipescan/hardware/device_report.h"
 #include "pipescan/hardware/hardware_frame_source.h"
 #include "pipescan/hardware/libgpiod_chip.h"
@@ -26,7 +28,7 @@ TEST_CASE("libv4l2 device: a missing node and a node that is no V4L2 device") {
   CHECK(device.open("/nonexistent/video0", 0) == -1);
   CHECK(errno == ENOENT);
   V4l2CameraOptions options;
-  options.config.device = "/dev/null";
+  options.settings.device = "/dev/null";
   V4l2Camera camera(device, options);
   const CameraResult result = camera.open();
   CHECK(result.error == ENOTTY);
@@ -61,7 +63,8 @@ TEST_CASE("hardware frame source from the daemon's config reports missing camera
   config.cameras.right.device = "/nonexistent/v4l/by-id/usb-right";
   config.encoder.chip = "/nonexistent/gpiochip0";
   const geometry::Rig rig = sim::makeRig("standard_300");
-  auto source = makeHardwareFrameSource(config, rig);
+  auto source = makeHardwareFrameSource(pipescan::daemon::cameraSourceOptions(config.cameras),
+                                        pipescan::daemon::encoderOptions(config.encoder), rig);
   CHECK_THAT(source->description(), Contains("left=/nonexistent/v4l/by-id/usb-left"));
   FrameSet frame;
   CHECK(source->next(frame, std::chrono::milliseconds(1)) == source::SourceStatus::Fault);
@@ -73,5 +76,7 @@ TEST_CASE("hardware frame source from the daemon's config reports missing camera
                                Contains("next in 1 s"));
   // The config's cameras must match the rig: the factory refuses before anything opens.
   config.cameras.left.width = 640;
-  CHECK_THROWS_AS(makeHardwareFrameSource(config, rig), InputError);
+  CHECK_THROWS_AS(makeHardwareFrameSource(pipescan::daemon::cameraSourceOptions(config.cameras),
+                                          pipescan::daemon::encoderOptions(config.encoder), rig),
+                  InputError);
 }

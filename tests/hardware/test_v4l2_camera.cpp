@@ -11,6 +11,7 @@
 
 #include "emulated_v4l2.h"
 #include "frame_encoding.h"
+#include "pipescan/daemon/options_from_config.h"
 #include "pipescan/hardware/device_path.h"
 #include "pipescan/hardware/v4l2_camera.h"
 #include "support/temp_dir.h"
@@ -25,13 +26,13 @@ V4l2CameraOptions irOptions(const std::string& device, const std::string& format
                             int width = 1280, int height = 720, double fps = 30.0) {
   V4l2CameraOptions options;
   options.role = "left";
-  options.configTable = "[cameras.left]";
-  options.config.device = device;
-  options.config.format = format;
-  options.config.width = width;
-  options.config.height = height;
-  options.config.fps = fps;
-  options.config.buffers = 4;
+  options.nameSetting = pipescan::daemon::cameraSettingNamer();  // the daemon's key names
+  options.settings.device = device;
+  options.settings.format = format;
+  options.settings.width = width;
+  options.settings.height = height;
+  options.settings.fps = fps;
+  options.settings.buffers = 4;
   return options;
 }
 
@@ -157,9 +158,9 @@ TEST_CASE("camera applies manual exposure, gain and named controls") {
   EmulatedV4l2 driver;
   EmulatedCamera& emulated = driver.add("/dev/video0", irCameraSpec());
   V4l2CameraOptions options = irOptions("/dev/video0");
-  options.config.exposureUs = 2500;
-  options.config.gain = 12;
-  options.config.controls = {{"Brightness", -10}};
+  options.settings.exposureUs = 2500;
+  options.settings.gain = 12;
+  options.settings.controls = {{"Brightness", -10}};
   V4l2Camera camera(driver, options);
   const CameraResult result = camera.open();
   INFO(result.message);
@@ -175,7 +176,7 @@ TEST_CASE("camera names unknown controls and out-of-range values") {
   driver.add("/dev/video0", irCameraSpec());
   SECTION("unknown") {
     V4l2CameraOptions options = irOptions("/dev/video0");
-    options.config.controls = {{"sharpness", 3}};
+    options.settings.controls = {{"sharpness", 3}};
     V4l2Camera camera(driver, options);
     const CameraResult result = camera.open();
     CHECK(result.error == EINVAL);
@@ -185,7 +186,7 @@ TEST_CASE("camera names unknown controls and out-of-range values") {
   }
   SECTION("out of range") {
     V4l2CameraOptions options = irOptions("/dev/video0");
-    options.config.gain = 400;
+    options.settings.gain = 400;
     V4l2Camera camera(driver, options);
     const CameraResult result = camera.open();
     CHECK(result.error == ERANGE);

@@ -14,6 +14,7 @@
 #include "frame_encoding.h"
 #include "manual_clock.h"
 #include "pipescan/common/input_error.h"
+#include "pipescan/daemon/options_from_config.h"
 #include "pipescan/hardware/encoder_reader.h"
 #include "pipescan/hardware/v4l2_frame_source.h"
 #include "pipescan/profile/scan_core.h"
@@ -75,33 +76,30 @@ struct EmulatedRobot {
     if (layout == Layout::SeparateGreyYuyv) {
       left = &driver.add("/dev/video0", irCameraSpec(rig.left.widthPx, rig.left.heightPx));
       right = &driver.add("/dev/video2", irCameraSpec(rig.right.widthPx, rig.right.heightPx));
-      options.cameras.layout = config::CamerasConfig::Layout::Separate;
-      options.cameras.left =
-          cameraConfig("/dev/video0", "GREY", rig.left.widthPx, rig.left.heightPx);
-      options.cameras.right =
-          cameraConfig("/dev/video2", "GREY", rig.right.widthPx, rig.right.heightPx);
-      options.cameras.colour =
-          cameraConfig("/dev/video4", "YUYV", rig.rgb.widthPx, rig.rgb.heightPx);
+      options.layout = CameraLayout::Separate;
+      options.left = cameraConfig("/dev/video0", "GREY", rig.left.widthPx, rig.left.heightPx);
+      options.right = cameraConfig("/dev/video2", "GREY", rig.right.widthPx, rig.right.heightPx);
+      options.colour = cameraConfig("/dev/video4", "YUYV", rig.rgb.widthPx, rig.rgb.heightPx);
     } else {
       left = &driver.add("/dev/video0", irCameraSpec(2 * rig.left.widthPx, rig.left.heightPx));
-      options.cameras.layout = config::CamerasConfig::Layout::SideBySide;
-      options.cameras.stereo =
-          cameraConfig("/dev/video0", "Y16", 2 * rig.left.widthPx, rig.left.heightPx);
-      options.cameras.colour =
-          cameraConfig("/dev/video4", "MJPG", rig.rgb.widthPx, rig.rgb.heightPx);
+      options.layout = CameraLayout::SideBySide;
+      options.stereo = cameraConfig("/dev/video0", "Y16", 2 * rig.left.widthPx, rig.left.heightPx);
+      options.colour = cameraConfig("/dev/video4", "MJPG", rig.rgb.widthPx, rig.rgb.heightPx);
     }
     colour = &driver.add("/dev/video4", colourCameraSpec());
     left->onIdle = [this] { feed(); };
     options.retryInitialNs = 1'000'000'000;
-    encoderOptions.config.chip = "gpiochip0";
+    options.nameSetting =
+        pipescan::daemon::cameraSettingNamer();  // messages name the config's keys
+    encoderOptions.chip = "gpiochip0";
     encoder = std::make_unique<EncoderReader>(opener, encoderOptions, clock);
     encoder->start();
   }
   ~EmulatedRobot() { encoder->stop(); }
 
-  static config::CameraConfig cameraConfig(const std::string& device, const std::string& format,
-                                           int width, int height) {
-    config::CameraConfig camera;
+  static V4l2CameraSettings cameraConfig(const std::string& device, const std::string& format,
+                                         int width, int height) {
+    V4l2CameraSettings camera;
     camera.device = device;
     camera.format = format;
     camera.width = width;
@@ -341,7 +339,7 @@ TEST_CASE("v4l2 source reports busy, permission denied and unsupported format as
     CHECK_THAT(source.health().state, Contains("colour camera /dev/video4: permission denied"));
   }
   SECTION("unsupported format") {
-    robot.options.cameras.colour.format = "GREY";
+    robot.options.colour.format = "GREY";
     V4l2FrameSource source(robot.driver, simulatedRig(), robot.options, robot.encoder.get(),
                            robot.clock);
     FrameSet set;
@@ -354,8 +352,8 @@ TEST_CASE("v4l2 source reports busy, permission denied and unsupported format as
 
 TEST_CASE("v4l2 source rejects camera sizes that contradict the rig") {
   EmulatedRobot robot(EmulatedRobot::Layout::SeparateGreyYuyv);
-  robot.options.cameras.left.width = 640;
-  robot.options.cameras.left.height = 480;
+  robot.options.left.width = 640;
+  robot.options.left.height = 480;
   CHECK_THROWS_WITH(
       V4l2FrameSource(robot.driver, simulatedRig(), robot.options, nullptr, robot.clock),
       Contains("[cameras.left] width x height = 640x480 but rig.yaml's left camera "

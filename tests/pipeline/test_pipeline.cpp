@@ -126,7 +126,7 @@ void slowStage(const char* stage, void* context) {
 }  // namespace
 
 TEST_CASE("A lagging stage makes capture drop by the policy, counted, never blocking it") {
-  const auto policy = GENERATE(config::DropPolicy::DropNewest, config::DropPolicy::DropOldest);
+  const auto policy = GENERATE(pipeline::DropPolicy::DropNewest, pipeline::DropPolicy::DropOldest);
   constexpr std::int64_t kFrames = 60;
   sim::ScenarioParams params = smallScenario(kFrames);
   params.fps = 200.0;  // 5 ms a frame against a 30 ms stage
@@ -162,7 +162,7 @@ TEST_CASE("A lagging stage makes capture drop by the policy, counted, never bloc
   }
   gaps += sink.rings.front().frameIndex + (kFrames - 1 - sink.rings.back().frameIndex);
   CHECK(static_cast<std::uint64_t>(gaps) == dropped);
-  if (policy == config::DropPolicy::DropOldest) {
+  if (policy == pipeline::DropPolicy::DropOldest) {
     // The freshest frames win: the last frame captured is measured.
     CHECK(sink.rings.back().frameIndex == kFrames - 1);
   }

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "pipescan/config/daemon_config.h"
+#include "pipescan/daemon/options_from_config.h"
 #include "pipescan/pipeline/stage_table.h"
 
 using namespace pipescan;
@@ -46,12 +47,14 @@ TEST_CASE("Each stage's config key is the [threads.*] table the config loader re
   for (const auto& stage : kStages) table(stage.configKey);
   table(kStereoWorkers.configKey);
   const config::DaemonConfig config = config::parseDaemonConfig(text, "threads.toml", "");
+  const pipeline::PipelineOptions options =
+      pipescan::daemon::pipelineOptions(config);  // the daemon's edge
   cpu = 0;
   for (const auto& stage : kStages) {
     INFO(stage.configKey);
-    CHECK((config.threads.*stage.placement).cpu == cpu++);
+    CHECK((options.threads.*stage.placement).cpu == cpu++);
   }
-  CHECK((config.threads.*kStereoWorkers.placement).cpu == cpu);
+  CHECK((options.threads.*kStereoWorkers.placement).cpu == cpu);
 
   // And every key of those tables is one the loader knows (documented in config/README.md).
   const std::vector<std::string> known = config::daemonConfigKeys();

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "pipescan/common/log.h"
+#include "pipescan/profile/scan_core_options.h"
 
 namespace pipescan::config {
 
@@ -102,8 +103,9 @@ struct ButtonConfig {
 
 /// [scan]: the measurement.
 struct ScanConfig {
-  int rays = 3000;            ///< rays: points per ring, 1000..12000.
-  std::string plane = "rig";  ///< plane: "rig" (rig.yaml's laser_plane if any) | "estimate".
+  int rays = 3000;  ///< rays: points per ring, 1000..12000.
+  /// plane: "rig" (rig.yaml's laser_plane if any) | "estimate" (laserPlaneSourceNamed).
+  profile::LaserPlaneSource plane = profile::LaserPlaneSource::RigIfPresent;
   std::string rigFile;  ///< rig: rig.yaml for the v4l2 source (sim and replay bring their own).
 
   bool operator==(const ScanConfig&) const = default;
@@ -239,6 +241,12 @@ DaemonConfig loadDaemonConfig(const std::filesystem::path& file,
 DaemonConfig parseDaemonConfig(std::string_view text, const std::string& fileName,
                                const std::filesystem::path& baseDirectory,
                                const std::vector<std::string>& overrides = {});
+
+/// The laser plane source named `name` as [scan] plane and `pipescan process --plane` name it:
+/// "rig" (RigIfPresent) or "estimate"; nothing for any other name. The one table of these names.
+std::optional<profile::LaserPlaneSource> laserPlaneSourceNamed(std::string_view name);
+/// Those names, in order ("rig", "estimate"), for messages and the reader's choice list.
+std::vector<std::string> laserPlaneSourceNames();
 
 /// Every key the parser reads, as full dotted keys ("pipeline.queue_depth",
 /// "cameras.left.controls"), in the order it reads them. For documentation checks and

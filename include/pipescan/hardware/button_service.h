@@ -8,7 +8,6 @@
 #include <string>
 #include <vector>
 
-#include "pipescan/config/daemon_config.h"
 #include "pipescan/hardware/button_debouncer.h"
 #include "pipescan/hardware/clock.h"
 #include "pipescan/hardware/gpio_chip.h"
@@ -25,6 +24,20 @@ struct ButtonCounters {
   std::uint64_t gpioFaults = 0;
 };
 
+/// The button's line and what it drives. Must be valid (the config reader checks the ranges,
+/// naming the keys): debounceMs 1..1000, longPressMs 100..10000.
+struct ButtonOptions {
+  std::string chip = "gpiochip0";
+  unsigned line = 2;
+  bool activeLow = true;
+  int debounceMs = 30;
+  int longPressMs = 1500;
+  std::string unit = "pipescand.service";  ///< What a press starts and stops.
+  /// How a message names the button's settings `setting` ("chip, line"): the edge names the
+  /// config keys (daemon/options_from_config.h). Empty: "button setting chip, line".
+  std::function<std::string(const std::string& setting)> nameSetting;
+};
+
 /// pipescan-button's logic: watches the button's line (both-edge events, active-low as
 /// configured), debounces it (ButtonDebouncer) and drives the scanning unit through UnitControl:
 ///   short press: toggles - StopUnit when the unit is active, activating or reloading, else
@@ -34,8 +47,8 @@ struct ButtonCounters {
 /// per action or error (the executable writes them to the journal). Bound to one thread.
 class ButtonService {
  public:
-  ButtonService(GpioChipOpener& opener, UnitControl& units, config::ButtonConfig config,
-                Clock& clock, std::function<void(const std::string&)> log);
+  ButtonService(GpioChipOpener& opener, UnitControl& units, ButtonOptions options, Clock& clock,
+                std::function<void(const std::string&)> log);
 
   /// Opens the chip and requests the line; false with `error` saying why.
   bool open(std::string& error);
@@ -55,7 +68,7 @@ class ButtonService {
 
   GpioChipOpener& opener_;
   UnitControl& units_;
-  config::ButtonConfig config_;
+  ButtonOptions options_;
   Clock& clock_;
   std::function<void(const std::string&)> log_;
   std::unique_ptr<GpioChip> chip_;

@@ -3,13 +3,13 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
 
-#include "pipescan/config/daemon_config.h"
 #include "pipescan/hardware/clock.h"
 #include "pipescan/hardware/encoder_source.h"
 #include "pipescan/hardware/gpio_chip.h"
@@ -19,13 +19,21 @@
 namespace pipescan::hardware {
 
 /// Options of the encoder reader, fixed at construction.
+/// Must be valid (the config reader checks them, naming the keys): lineA != lineB.
 struct EncoderReaderOptions {
-  config::EncoderConfig config;
+  std::string chip = "gpiochip0";  ///< GPIO chip name or path.
+  unsigned lineA = 0;              ///< Line offsets of the A and B channels, distinct.
+  unsigned lineB = 1;
+  bool reverse = false;             ///< Count the other way.
   double mmPerCount = 1.0;          ///< From rig.yaml: Rig::mmPerCount() (distanceMmAt).
   std::size_t historyEdges = 8192;  ///< EncoderTrack capacity (8192 edges: > 2 s at 4 kHz).
   std::int64_t retryInitialNs = 1'000'000'000;
   std::int64_t retryMaximumNs = 30'000'000'000;
   std::string consumer = "pipescan-encoder";  ///< Shown by gpioinfo / `pipescan devices`.
+  /// How a message names the encoder's settings `setting` ("lines"), so that the user finds
+  /// what to edit: the daemon's edge names the config keys (daemon/options_from_config.h).
+  /// Empty: "encoder setting lines".
+  std::function<std::string(const std::string& setting)> nameSetting;
 };
 
 /// The wheel encoder on two GPIO lines: requests A and B for both-edge events, decodes them 4x

@@ -2,10 +2,11 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
-#include "pipescan/config/daemon_config.h"
 #include "pipescan/hardware/device_path.h"
 #include "pipescan/hardware/frame_converter.h"
 #include "pipescan/hardware/v4l2_description.h"
@@ -40,12 +41,42 @@ enum class DequeueStatus {
   Failed,  ///< Another error (errno in lastErrno()).
 };
 
-/// One camera's configuration and role.
+/// What one camera is asked for. Must be valid (the config reader checks each range, naming the
+/// key): width, height 16..8192, fps 1..1000, buffers 2..32, format one of pixelFormatFromName's.
+struct V4l2CameraSettings {
+  std::string device;           ///< /dev/videoN or a stable /dev/v4l/by-id|by-path name.
+  std::string format = "GREY";  ///< "GREY" | "Y16" | "YUYV" | "MJPG".
+  int width = 1280;
+  int height = 720;
+  double fps = 30.0;
+  int buffers = 4;     ///< mmap buffers.
+  int exposureUs = 0;  ///< Manual exposure; 0 = leave the device's.
+  int gain = -1;       ///< -1 = leave the device's.
+  /// Further V4L2 controls by name ("brightness" = 0, ...), applied in order.
+  std::vector<std::pair<std::string, std::int64_t>> controls;
+
+  bool operator==(const V4l2CameraSettings&) const = default;
+};
+
+/// How a message names one setting of the camera with `role` ("left", ...; "" for the cameras
+/// as a whole) so that the user finds what to edit. `setting` is the setting's own name
+/// ("device", "format", "exposure_us", "gain", "controls.NAME", "width x height", "layout"; ""
+/// for all of the camera's settings). The device layer knows no config file: the daemon's edge
+/// passes one that names the config's keys ("[cameras.left] gain", daemon/options_from_config.h);
+/// without one, messages say "left camera setting gain".
+using CameraSettingNamer =
+    std::function<std::string(const std::string& role, const std::string& setting)>;
+
+/// `namer`'s name of the setting, or the namer-less default.
+std::string nameCameraSetting(const CameraSettingNamer& namer, const std::string& role,
+                              const std::string& setting);
+
+/// One camera's settings and role.
 struct V4l2CameraOptions {
   std::string role = "left";  ///< "left", "right", "stereo", "colour": names it in messages.
-  std::string configTable = "[cameras.left]";  ///< The config table it comes from.
-  config::CameraConfig config;
-  int y16ShiftBits = 8;  ///< Y16 -> 8 bit: value >> this (FrameConverter).
+  V4l2CameraSettings settings;
+  int y16ShiftBits = 8;            ///< Y16 -> 8 bit: value >> this (FrameConverter), 0..8.
+  CameraSettingNamer nameSetting;  ///< Empty: the default names.
 };
 
 /// One V4L2 capture device, mapped 1:1 onto the kernel calls (libcamera's V4L2VideoDevice
@@ -113,7 +144,8 @@ class V4l2Camera {
   CameraResult negotiateFormat();
   CameraResult setFrameRate();
   CameraResult applyControls();
-  CameraResult setControl(const std::string& key, std::int64_t value, const std::string& configKey);
+  CameraResult setControl(const std::string& key, std::int64_t value, const std::string& setting);
+  std::string settingName(const std::string& setting) const;
   CameraResult mapBuffers();
   std::string asked() const;
 
@@ -134,7 +166,7 @@ class V4l2Camera {
   std::uint64_t clockFallbacks_ = 0;
 };
 
-/// PixelFormat of a config format name ("GREY", "Y16", "YUYV", "MJPG"); false when unknown.
+/// PixelFormat of a format name ("GREY", "Y16", "YUYV", "MJPG"); false when unknown.
 bool pixelFormatFromName(const std::string& name, PixelFormat& format);
 
 }  // namespace pipescan::hardware

@@ -12,7 +12,6 @@
 
 #include <opencv2/core/mat.hpp>
 
-#include "pipescan/config/daemon_config.h"
 #include "pipescan/hardware/clock.h"
 #include "pipescan/hardware/encoder_source.h"
 #include "pipescan/hardware/frame_converter.h"
@@ -24,12 +23,23 @@
 namespace pipescan::hardware {
 
 /// Options of the camera source, fixed at construction.
+/// How the IR pair is connected: two devices, or one side-by-side device (left half | right half).
+enum class CameraLayout { Separate, SideBySide };
+
+/// Options of the camera source, fixed at construction. Must be valid (the config reader checks
+/// every range, naming the key; the sizes against the rig are checked here).
 struct V4l2FrameSourceOptions {
-  config::CamerasConfig cameras;
-  int y16ShiftBits = 8;    ///< Y16 -> 8 bit shift (FrameConverter).
-  int slotsPerStream = 4;  ///< Staging images per stream (FrameSetAssembler), 2..8.
+  CameraLayout layout = CameraLayout::Separate;
+  V4l2CameraSettings left;       ///< Separate layout.
+  V4l2CameraSettings right;      ///< Separate layout.
+  V4l2CameraSettings stereo;     ///< Side-by-side layout: width = both images.
+  V4l2CameraSettings colour;     ///< colour.device empty: no colour camera.
+  double pairToleranceMs = 2.0;  ///< Frames of one set, 0.01..100 (FrameSetAssembler).
+  int y16ShiftBits = 8;          ///< Y16 -> 8 bit shift (FrameConverter), 0..8.
+  int slotsPerStream = 4;        ///< Staging images per stream (FrameSetAssembler), 2..8.
   std::int64_t retryInitialNs = 1'000'000'000;   ///< Back-off after a fault: 1, 2, 4 ... s
   std::int64_t retryMaximumNs = 30'000'000'000;  ///< ... capped here.
+  CameraSettingNamer nameSetting;  ///< How messages name a setting (V4l2CameraOptions).
 };
 
 /// The robot's frame source: the IR pair (two devices, or one side-by-side device) and the

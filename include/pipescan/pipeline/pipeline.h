@@ -11,11 +11,11 @@
 #include <vector>
 
 #include "pipescan/common/frame_set.h"
-#include "pipescan/config/daemon_config.h"
 #include "pipescan/geometry/plane.h"
 #include "pipescan/pipeline/ring_sink.h"
 #include "pipescan/pipeline/stage_snapshot.h"
 #include "pipescan/pipeline/stage_table.h"
+#include "pipescan/pipeline/thread_placement.h"
 #include "pipescan/profile/ring_scan.h"
 #include "pipescan/profile/scan_core_options.h"
 #include "pipescan/service/stage_heartbeat.h"
@@ -37,15 +37,32 @@ struct PipelineSnapshot {
   double laserPlaneResidualMm = 0.0;
 };
 
-/// Everything the pipeline is configured with, fixed at start.
+/// What capture drops when the stages lag (a real-time source only).
+enum class DropPolicy { DropOldest, DropNewest };
+
+/// The pools and queues between the threads. Must be valid (the config reader checks every
+/// range, naming the key): framePool 6..256 and >= queueDepth + 5 (the sets in flight besides
+/// the queue), ringPool 3..256, queueDepth 1..128, stereoWorkers 0..3.
+struct PoolOptions {
+  int framePool = 10;  ///< Frame sets allocated at start.
+  int ringPool = 16;   ///< Ring scans allocated at start.
+  int queueDepth = 4;  ///< Capacity of each queue between stages.
+  DropPolicy drop = DropPolicy::DropOldest;
+  int stereoWorkers = 0;  ///< Extra threads sharing the stereo rows.
+
+  bool operator==(const PoolOptions&) const = default;
+};
+
+/// Everything the pipeline is configured with, fixed at start. Must be valid (see PoolOptions);
+/// the daemon's edge builds it from the config (daemon/options_from_config.h).
 struct PipelineOptions {
   profile::ScanCoreOptions scan;
-  config::PipelineConfig pipeline;
-  config::ThreadsConfig threads;
+  PoolOptions pipeline;
+  StagePlacements threads;
   std::chrono::milliseconds tickInterval{50};
   bool startMeasuring = true;
   /// Hand every Nth frame set (by frame index) to the sink with its ring, for the recorder;
-  /// 0: none. Fusion copies it into one of two raw slots; when both are busy it is skipped
+  /// 0: none (>= 0). Fusion copies it into one of two raw slots; when both are busy it is skipped
   /// (counted), never waited for.
   int rawEveryNth = 0;
   /// Called by each stage thread once per item with its kStages name: the hook for fault
@@ -84,7 +101,7 @@ struct PipelineOptions {
 /// accessors on any thread.
 class Pipeline {
  public:
-  /// Allocates every pool and the scan core's stages. Throws InputError for bad options.
+  /// Allocates every pool and the scan core's stages. `options` must be valid (PipelineOptions).
   Pipeline(source::FrameSource& source, RingSink& sink, const PipelineOptions& options);
   ~Pipeline();
   Pipeline(const Pipeline&) = delete;
@@ -114,7 +131,7 @@ class Pipeline {
  private:
   struct Wiring;  // pools, channels and stages (pipeline.cpp)
 
-  void place(const std::string& name, const config::ThreadConfig& placement);
+  void place(const std::string& name, const ThreadPlacement& placement);
 
   source::FrameSource& source_;
   const PipelineOptions options_;

@@ -8,7 +8,7 @@
 #include <string_view>
 #include <vector>
 
-#include "pipescan/config/daemon_config.h"
+#include "pipescan/pipeline/thread_placement.h"
 
 namespace pipescan::pipeline {
 
@@ -26,8 +26,9 @@ struct StageInfo {
   const char* configKey;
   /// The thread's name for top and ps (at most 15 characters).
   const char* threadName;
-  /// Where the config loader reads [threads.<configKey>] into.
-  config::ThreadConfig config::ThreadsConfig::*placement;
+  /// Its placement in PipelineOptions::threads (the daemon's edge fills it from
+  /// [threads.<configKey>]).
+  ThreadPlacement StagePlacements::*placement;
   /// Its job and its input, in a few words (the start-up log, docs/architecture.md).
   const char* role;
 };
@@ -38,20 +39,20 @@ struct HelperThreadsInfo {
   const char* name;        ///< In the start-up table, with the worker number ("stereo-w0").
   const char* configKey;   ///< [threads.<configKey>]: one placement for all of them.
   const char* threadName;  ///< With the worker number appended, at most 15 characters.
-  config::ThreadConfig config::ThreadsConfig::*placement;
+  ThreadPlacement StagePlacements::*placement;
   const char* role;
 };
 
 /// The thread table (PX4 style): every thread of the pipeline, what it does and where its
 /// placement comes from. Nothing else spells a stage's name.
 inline constexpr std::array<StageInfo, 4> kStages{{
-    {StageId::Capture, "capture", "capture", "ps-capture", &config::ThreadsConfig::capture,
+    {StageId::Capture, "capture", "capture", "ps-capture", &StagePlacements::capture,
      "reads the source into free frame slots; drops by pipeline.drop when stereo lags"},
-    {StageId::Stereo, "stereo", "stereo", "ps-stereo", &config::ThreadsConfig::stereo,
+    {StageId::Stereo, "stereo", "stereo", "ps-stereo", &StagePlacements::stereo,
      "stripes, rectification, row stereo and triangulation of each frame set from capture"},
-    {StageId::Fusion, "fusion", "fusion", "ps-fusion", &config::ThreadsConfig::fusion,
+    {StageId::Fusion, "fusion", "fusion", "ps-fusion", &StagePlacements::fusion,
      "laser plane, fusion, cross-section and colour of each stereo frame into a ring"},
-    {StageId::Publish, "publish", "publish", "ps-publish", &config::ThreadsConfig::publish,
+    {StageId::Publish, "publish", "publish", "ps-publish", &StagePlacements::publish,
      "hands each ring to the sink (tether, recorder) and ticks it for status"},
 }};
 
@@ -61,7 +62,7 @@ inline constexpr HelperThreadsInfo kStereoWorkers{
     "stereo-w",
     "stereo_worker",
     "ps-stereo-w",
-    &config::ThreadsConfig::stereoWorker,
+    &StagePlacements::stereoWorker,
     "worker 0 tracks the right image while stereo tracks the left; all share the rays"};
 
 inline constexpr std::size_t kStageCount = kStages.size();

@@ -16,12 +16,13 @@
 
 namespace pipescan::source {
 
-/// How the simulated rig delivers frames.
+/// How the simulated rig delivers frames. Must be valid (the config reader checks the ranges,
+/// naming the keys [source.sim] frames, prerender, render_threads).
 struct SimSourceOptions {
   bool paced = true;        ///< At the scenario's fps like a camera (real-time), or as fast as
                             ///< the pipeline takes them (not real-time: nothing is dropped).
-  std::int64_t frames = 0;  ///< Frames before the end; 0: the scenario's frameCount.
-  int prerender = 0;        ///< Render this many frames at start and cycle them; 0: live.
+  std::int64_t frames = 0;  ///< Frames before the end (>= 0); 0: the scenario's frameCount.
+  int prerender = 0;        ///< Render this many frames at start and cycle them, 0..4096; 0: live.
   int renderThreads = 1;    ///< Live rendering: threads rendering frames ahead, 1..8 (each with
                             ///< its own simulator, ~150 MB); frames still come in order.
 };
@@ -37,7 +38,7 @@ struct SimSourceOptions {
 /// limits a live simulated scan). Bound to the capture thread.
 class SimFrameSource final : public FrameSource {
  public:
-  /// Throws InputError naming the parameter when `params` or `options` are unusable.
+  /// Throws InputError naming the parameter when `params` are unusable.
   SimFrameSource(const sim::ScenarioParams& params, const SimSourceOptions& options);
   ~SimFrameSource() override;
 
