@@ -187,6 +187,10 @@ std::optional<std::string> ringProblem(const profile::RingScan& ring, const Ring
   if (auto problem = checkRange("distance_mm", ring.distanceMm, kDistanceRangeMm, "mm")) {
     return detail::describe(problem);
   }
+  if (auto problem =
+          checkRange("encoder_distance_mm", ring.encoderDistanceMm, kDistanceRangeMm, "mm")) {
+    return detail::describe(problem);
+  }
   if (auto problem = checkRange("coverage_pct", ring.coveragePct, kPercentRange, "%")) {
     return detail::describe(problem);
   }
@@ -228,6 +232,8 @@ const std::string& RingEncoder::encode(const profile::RingScan& ring, const Ring
   message.set_publish_time_ns(meta.publishTimeNs);
   message.set_session_id(meta.sessionId);
   message.set_distance_mm(ring.distanceMm);
+  message.set_encoder_distance_mm(ring.encoderDistanceMm);
+  message.set_slipping(ring.slipping);
   message.set_valid(valid);
   setVector(*message.mutable_center_mm(), fit(ring.centerMm.x()), fit(ring.centerMm.y()),
             fit(ring.centerMm.z()));
@@ -326,6 +332,8 @@ void RingDecoder::decode(std::string_view payload, profile::RingScan& ring, Ring
   ring.frameIndex = message.frame_index();
   ring.timestampNs = message.capture_time_ns();
   ring.distanceMm = message.distance_mm();
+  ring.encoderDistanceMm = message.encoder_distance_mm();
+  ring.slipping = message.slipping();
   ring.valid = message.valid();
   ring.centerMm = {message.center_mm().x(), message.center_mm().y(), message.center_mm().z()};
   ring.axis = {message.axis().x(), message.axis().y(), message.axis().z()};

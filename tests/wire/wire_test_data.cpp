@@ -39,6 +39,8 @@ profile::RingScan syntheticRing(const SyntheticRingOptions& options) {
   ring.frameIndex = static_cast<std::int64_t>(random()) << 20;
   ring.timestampNs = 1'700'000'000'123'456'789 + static_cast<std::int64_t>(random());
   ring.distanceMm = wide(random);
+  ring.encoderDistanceMm = wide(random);
+  ring.slipping = (random() & 1u) != 0;
   ring.valid = true;
   // Within docs/wire.md "Limits" (the decoder refuses the rest), but with many digits.
   std::uniform_real_distribution<double> offset(-100.0, 100.0);
@@ -86,6 +88,8 @@ std::string ringDifference(const profile::RingScan& a, const profile::RingScan& 
   if (a.frameIndex != b.frameIndex) return "frameIndex";
   if (a.timestampNs != b.timestampNs) return "timestampNs";
   if (!sameBits(a.distanceMm, b.distanceMm)) return "distanceMm";
+  if (!sameBits(a.encoderDistanceMm, b.encoderDistanceMm)) return "encoderDistanceMm";
+  if (a.slipping != b.slipping) return "slipping";
   if (a.valid != b.valid) return "valid";
   for (int k = 0; k < 3; ++k) {
     if (!sameBits(a.centerMm[k], b.centerMm[k])) return "centerMm";
