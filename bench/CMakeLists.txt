@@ -10,7 +10,7 @@ foreach(bench IN LISTS PIPESCAN_BENCHES)
 endforeach()
 
 # pipescan-bench: the whole daemon pipeline (threads, rings, tether to a live subscriber).
-add_executable(pipescan-bench pipeline_bench.cpp bench_support.cpp)
+add_executable(pipescan-bench pipeline_bench.cpp bench_support.cpp background_load.cpp)
 target_include_directories(pipescan-bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pipescan-bench PRIVATE pipescan::runtime)
 pipescan_set_warnings(pipescan-bench)
