@@ -12,6 +12,7 @@ list(APPEND PIPESCAN_MODULE_TESTS
   ${CMAKE_CURRENT_LIST_DIR}/test_encoder_track.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_frame_converter.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_frame_set_assembler.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/test_layering.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_production_seams.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_quadrature_decoder.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_retry_backoff.cpp
