@@ -17,10 +17,19 @@ void AxisEstimator::reset() {
   started_ = false;
   plausible_ = false;
   haveLast_ = false;
+  warmUpSlipSum_.setZero();
+}
+
+void AxisEstimator::setTravelDirection(const Eigen::Vector3d& directionInRig) {
+  if (!directionInRig.allFinite() || !(directionInRig.z() > 0.0)) return;
+  const Eigen::Vector2d slip = directionInRig.head<2>() / directionInRig.z();
+  const double maxSlope = std::tan(options_.maxSlipDeg * std::numbers::pi / 180.0);
+  if (!(slip.norm() <= maxSlope)) return;
+  slip_ = slip;
 }
 
 void AxisEstimator::start() {
-  // Straight-line fit c = a + b s over the warm-up: b is theta for a constant heading.
+  // Straight-line fit c = a + b s over the warm-up: b is theta - beta for a constant heading.
   double sumS = 0.0, sumSS = 0.0;
   Eigen::Vector2d sumC = Eigen::Vector2d::Zero(), sumSC = Eigen::Vector2d::Zero();
   const double origin = warmUp_.back().distanceMm;
@@ -34,7 +43,7 @@ void AxisEstimator::start() {
   const double n = static_cast<double>(warmUp_.size());
   const double denominator = n * sumSS - sumS * sumS;
   if (!(denominator > 0.0)) return;
-  theta_ = (n * sumSC - sumS * sumC) / denominator;
+  theta_ = (n * sumSC - sumS * sumC) / denominator + warmUpSlipSum_ / n;
   const Sample& newest = warmUp_.back();
   q_ = newest.centreMm.head<2>() - newest.centreMm.z() * theta_;
   started_ = true;
@@ -45,8 +54,14 @@ void AxisEstimator::addRing(double distanceMm, const Eigen::Vector3d& centreMm) 
   if (haveLast_ && std::abs(distanceMm - last_.distanceMm) < options_.sampleSpacingMm) return;
   const Sample sample{distanceMm, centreMm};
   if (!started_) {
-    if (!warmUp_.empty() && distanceMm < warmUp_.back().distanceMm) warmUp_.clear();  // reversed
-    if (warmUp_.size() < warmUp_.capacity()) warmUp_.push_back(sample);
+    if (!warmUp_.empty() && distanceMm < warmUp_.back().distanceMm) {  // reversed
+      warmUp_.clear();
+      warmUpSlipSum_.setZero();
+    }
+    if (warmUp_.size() < warmUp_.capacity()) {
+      warmUp_.push_back(sample);
+      warmUpSlipSum_ += slip_;
+    }
     last_ = sample;
     haveLast_ = true;
     if (warmUp_.back().distanceMm - warmUp_.front().distanceMm >= options_.initTravelMm) start();
@@ -56,13 +71,14 @@ void AxisEstimator::addRing(double distanceMm, const Eigen::Vector3d& centreMm) 
     const Eigen::Vector2d c0 = last_.centreMm.head<2>();
     const Eigen::Vector2d c1 = centreMm.head<2>();
     if (ds > 0.0) {
-      // Exact solution of dq/ds = (c - q)/L with c linear between the two rings.
-      const Eigen::Vector2d slope = (c1 - c0) / ds;
+      // Exact solution of dq/ds = (c - q)/L - beta with c linear between the two rings and
+      // beta constant.
+      const Eigen::Vector2d slope = (c1 - c0) / ds + slip_;
       const double decay = std::exp(-ds / lever);
       q_ = c1 - lever * slope + (q_ - c0 + lever * slope) * decay;
     } else {
       // Reversing: the filter would run unstable backwards; keep the heading and move q along.
-      q_ += ds * theta_;
+      q_ += ds * (theta_ - slip_);
     }
     theta_ = (c1 - q_) / lever;
     last_ = sample;

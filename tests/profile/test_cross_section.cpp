@@ -308,3 +308,64 @@ TEST_CASE("a change of pipe shows at once despite the ovality prior", "[profile]
     }
   }
 }
+
+namespace {
+
+// Exact kinematics of a side-slipping crawler in a straight pipe: the axis line in the rig
+// frame is q + t (theta, 1); the rig travels along (beta, 1), so q' = theta - beta; the ring
+// centre is c = q + L theta. Returns the worst axis error (deg) after `settleMm` of travel,
+// with the estimator given the travel direction or not.
+double worstAxisErrorDeg(double slipDeg, double slipPeriodMm, bool measuredTravel,
+                         unsigned seed) {
+  const double lever = 300.0;
+  const double settleMm = 900.0;
+  auto theta = [&](double s) {
+    return Eigen::Vector2d(std::tan(3.0 * kPi / 180.0) + 0.017 * std::sin(2.0 * kPi * s / 900.0),
+                           std::tan(-2.0 * kPi / 180.0));
+  };
+  auto beta = [&](double s) {
+    return Eigen::Vector2d(std::tan(slipDeg * kPi / 180.0 * std::sin(2.0 * kPi * s / slipPeriodMm)),
+                           0.0);
+  };
+  AxisEstimator estimator(AxisEstimatorOptions{});
+  Eigen::Vector2d q(-5.0, 4.0);
+  std::mt19937 random(seed);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  std::normal_distribution<double> travelNoise(0.0, 0.002);  // VO direction noise, rad
+  double worstDeg = 0.0;
+  for (int frame = 0; frame <= 1800; ++frame) {
+    const double s = frame * 1.0;
+    if (frame > 0) {
+      q += 0.5 * (theta(s - 1.0) - beta(s - 1.0) + theta(s) - beta(s));  // trapezoid
+      if (measuredTravel) {
+        const Eigen::Vector2d b = beta(s - 0.5);
+        estimator.setTravelDirection(
+            Eigen::Vector3d(b.x() + travelNoise(random), b.y() + travelNoise(random), 1.0));
+      }
+    }
+    const Eigen::Vector2d c = q + lever * theta(s);
+    estimator.addRing(s, Eigen::Vector3d(c.x() + noise(random), c.y() + noise(random), lever));
+    if (s < settleMm) continue;
+    const Eigen::Vector3d estimate = estimator.axis(Eigen::Vector3d::UnitZ());
+    const Eigen::Vector3d truth = Eigen::Vector3d(theta(s).x(), theta(s).y(), 1.0).normalized();
+    worstDeg = std::max(worstDeg, std::acos(std::min(1.0, estimate.dot(truth))) * 180.0 / kPi);
+  }
+  return worstDeg;
+}
+
+}  // namespace
+
+TEST_CASE("a side-slipping crawler's axis comes from its measured travel direction",
+          "[profile][axis]") {
+  for (const unsigned seed : {1u, 2u}) {
+    for (const double period : {1200.0, 2000.0}) {
+      INFO("seed " << seed << ", slip period " << period << " mm");
+      // The no-slip model takes the slip for tilt: its error follows beta (up to 2 deg).
+      CHECK(worstAxisErrorDeg(2.0, period, false, seed) > 1.0);
+      // With the travel direction measured, only the filter's lag and the noise remain.
+      CHECK(worstAxisErrorDeg(2.0, period, true, seed) < 0.15);
+      // Without slip both agree.
+      CHECK(worstAxisErrorDeg(0.0, period, true, seed) < 0.15);
+    }
+  }
+}
