@@ -10,6 +10,7 @@ FusionLoop::FusionLoop(const geometry::Rig& rig, const geometry::StereoRectifica
                        IndexQueue& input, IndexQueue& output, PlaneFeedback& planes, ItemHook hook)
     : StageLoop(StageId::Fusion, hook),
       fusion_(rig, rectification, options),
+      distance_(rig, profile::DistanceFusionOptions{}),
       rawEveryNth_(rawEveryNth),
       pools_(pools),
       input_(input),
@@ -45,6 +46,7 @@ void FusionLoop::run() {
     FrameSlot& frame = pools_.frames[slot];
     RingSlot& ring = pools_.rings[ringSlot];
     fusion_.fuse(frame.stereo, frame.frame.rgb, ring.ring);
+    distance_.update(frame.frame, ring.ring);  // encoder + visual odometry, wheel slip
     const std::optional<geometry::Plane> plane = fusion_.laserPlane();
     planes_.record(plane);
     {

@@ -14,6 +14,7 @@
 #include "pipescan/geometry/stereo_rectification.h"
 #include "pipescan/pipeline/index_queue.h"
 #include "pipescan/pipeline/slot_pool.h"
+#include "pipescan/profile/distance_fusion.h"
 #include "pipescan/profile/fusion_stage.h"
 #include "pipescan/profile/scan_core_options.h"
 
@@ -59,6 +60,7 @@ class FusionLoop final : public StageLoop {
   void keepRawFrame(const FrameSet& from, RingSlot& ring);
 
   profile::FusionStage fusion_;
+  profile::DistanceFusion distance_;  // after fusion_, as pipescan process runs it
   const int rawEveryNth_;
   Pools pools_;
   IndexQueue& input_;
