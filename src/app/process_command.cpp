@@ -3,14 +3,13 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <optional>
 #include <string>
 #include <vector>
 
 #include "command_line.h"
 #include "pipescan/common/input_error.h"
-#include "pipescan/config/daemon_config.h"
 #include "pipescan/io/run_reader.h"
+#include "pipescan/profile/distance_fusion.h"
 #include "pipescan/profile/scan_core.h"
 #include "pipescan/record/mcap_reader.h"
 #include "pipescan/report/scan_output.h"
@@ -117,13 +116,14 @@ int runProcessCommand(const std::vector<std::string>& arguments) {
 
   profile::ScanCoreOptions options;
   options.rayCount = static_cast<int>(line.intValue("rays", 3000, 1000, 12000));
-  // The names of [scan] plane, so that `process` measures as a daemon with that config does.
   const std::string plane = line.valueOr("plane", "rig");
-  const std::optional<profile::LaserPlaneSource> planeSource = config::laserPlaneSourceNamed(plane);
-  if (!planeSource) {
+  if (plane == "rig") {
+    options.planeSource = profile::LaserPlaneSource::RigIfPresent;
+  } else if (plane == "estimate") {
+    options.planeSource = profile::LaserPlaneSource::Estimate;
+  } else {
     throw InputError("pipescan process: --plane must be 'rig' or 'estimate', got '" + plane + "'");
   }
-  options.planeSource = *planeSource;
   const long long frameLimit = line.intValue("frames", -1, 1, 1LL << 40);
 
   if (std::filesystem::path(line.positional()[0]).extension() == ".mcap") {
@@ -132,6 +132,9 @@ int runProcessCommand(const std::vector<std::string>& arguments) {
   io::RunReader reader(line.positional()[0]);
   const geometry::Rig& rig = reader.rig();
   profile::ScanCore core(rig, options);
+  // The step after the scan core that the daemon runs too: the encoder fused with the colour
+  // camera's visual odometry, wheel slip found and corrected.
+  profile::DistanceFusion distance(rig, profile::DistanceFusionOptions{});
   report::ScanOutputOptions outputOptions;
   outputOptions.nominalDiameterMm = rig.nominalDiameterMm;
   outputOptions.overwrite = line.has("overwrite");
@@ -150,6 +153,7 @@ int runProcessCommand(const std::vector<std::string>& arguments) {
     if (!frame) break;
     const auto begin = std::chrono::steady_clock::now();
     core.process(*frame, ring);  // colours the ring from frame->rgb too
+    distance.update(*frame, ring);
     processingSeconds +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
     output.addRing(ring);
@@ -167,6 +171,8 @@ int runProcessCommand(const std::vector<std::string>& arguments) {
   // The scan core's own rate (frames per second of measuring), not the PNG decoding's.
   stats.fps = frames > 0 ? frames / std::max(processingSeconds, 1e-9) : 0.0;
   stats.wallTimeS = wallSeconds;
+  distance.finish();
+  output.setSlipStretches(distance.slipStretches());
   output.finish(stats);
 
   const report::RunSummary& summary = output.lastSummary();
@@ -176,7 +182,8 @@ int runProcessCommand(const std::vector<std::string>& arguments) {
               static_cast<long long>(summary.rings));
   if (summary.meanDiameterMm) std::printf(", mean diameter %.2f mm", *summary.meanDiameterMm);
   if (summary.maxOvalityPct) std::printf(", max ovality %.2f %%", *summary.maxOvalityPct);
-  std::printf(", %zu defects\n", output.defects().size());
+  std::printf(", %zu defects, %zu wheel-slip stretches\n", output.defects().size(),
+              distance.slipStretches().size());
   std::printf("results in %s\n", output.directory().string().c_str());
   if (summary.validRings == 0) {
     std::fprintf(stderr,
