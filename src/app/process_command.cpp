@@ -3,11 +3,13 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "command_line.h"
 #include "pipescan/common/input_error.h"
+#include "pipescan/config/daemon_config.h"
 #include "pipescan/io/run_reader.h"
 #include "pipescan/profile/distance_fusion.h"
 #include "pipescan/profile/scan_core.h"
@@ -116,14 +118,13 @@ int runProcessCommand(const std::vector<std::string>& arguments) {
 
   profile::ScanCoreOptions options;
   options.rayCount = static_cast<int>(line.intValue("rays", 3000, 1000, 12000));
+  // The names of [scan] plane, so that `process` measures as a daemon with that config does.
   const std::string plane = line.valueOr("plane", "rig");
-  if (plane == "rig") {
-    options.planeSource = profile::LaserPlaneSource::RigIfPresent;
-  } else if (plane == "estimate") {
-    options.planeSource = profile::LaserPlaneSource::Estimate;
-  } else {
+  const std::optional<profile::LaserPlaneSource> planeSource = config::laserPlaneSourceNamed(plane);
+  if (!planeSource) {
     throw InputError("pipescan process: --plane must be 'rig' or 'estimate', got '" + plane + "'");
   }
+  options.planeSource = *planeSource;
   const long long frameLimit = line.intValue("frames", -1, 1, 1LL << 40);
 
   if (std::filesystem::path(line.positional()[0]).extension() == ".mcap") {
