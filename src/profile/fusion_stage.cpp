@@ -22,7 +22,9 @@ FusionStage::FusionStage(const geometry::Rig& rig,
       fitter_(options.section.maxFitPoints, options.section),
       axisEstimator_(options.axis),
       odometry_(rig.mmPerCount()),
-      colourizer_(rig) {}
+      colourizer_(rig) {
+  agreementScratch_.reserve(static_cast<std::size_t>(options.rayCount));
+}
 
 std::optional<geometry::Plane> FusionStage::laserPlane() const {
   if (options_.planeSource == LaserPlaneSource::RigIfPresent && rig_.laserPlane) {
@@ -71,6 +73,14 @@ void FusionStage::measure(const StereoFrame& frame, RingScan& ring) {
     planeSigma = std::max(planeEstimator_.offsetSigmaMm(), 1e-3);
   }
 
+  // Stereo that disagrees with the plane across the whole frame (cameras exposing apart while
+  // the rig shakes) is not fused: the plane alone measures every ray then.
+  if (plane) {
+    stats_.stereoAgreement =
+        measureStereoAgreement(frame, *plane, planeSigma, agreementScratch_);
+  }
+  const bool fuseStereo = stats_.stereoAgreement.consistent;
+
   const Eigen::Vector3d fallbackAxis = plane ? plane->normal : Eigen::Vector3d::UnitZ();
   const Eigen::Vector3d axis = options_.axisSource == AxisSource::RingMotion
                                    ? axisEstimator_.axis(fallbackAxis)
@@ -89,7 +99,7 @@ void FusionStage::measure(const StereoFrame& frame, RingScan& ring) {
       planeRange = plane->intersectRay(Eigen::Vector3d::Zero(), direction);
       planeRangeSigma = planeSigma / std::max(std::abs(plane->normal.dot(direction)), 1e-3);
     }
-    if (depth.hasStereo && planeRange) {
+    if (depth.hasStereo && planeRange && fuseStereo) {
       const double stereoRange = depth.stereoRange;
       const double stereoSigma = depth.stereoRangeSigma;
       // Disagreement beyond 5 sigma: either the stereo match or the left stripe itself is
@@ -105,7 +115,7 @@ void FusionStage::measure(const StereoFrame& frame, RingScan& ring) {
       range = (ws * stereoRange + wp * *planeRange) / (ws + wp);
       rangeSigma = 1.0 / std::sqrt(ws + wp);
       method = PointMethod::Fused;
-    } else if (depth.hasStereo) {
+    } else if (depth.hasStereo && !planeRange) {
       range = depth.stereoRange;
       rangeSigma = depth.stereoRangeSigma;
       method = PointMethod::Stereo;

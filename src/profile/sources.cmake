@@ -8,6 +8,7 @@ list(APPEND PIPESCAN_CORE_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/ring_colourizer.cpp
   ${CMAKE_CURRENT_LIST_DIR}/scan_core.cpp
   ${CMAKE_CURRENT_LIST_DIR}/slip_detector.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/stereo_agreement.cpp
   ${CMAKE_CURRENT_LIST_DIR}/stereo_stage.cpp
   ${CMAKE_CURRENT_LIST_DIR}/visual_odometry.cpp
 )

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <optional>
+#include <vector>
 
 #include <opencv2/core/mat.hpp>
 
@@ -13,6 +14,7 @@
 #include "pipescan/profile/ring_colourizer.h"
 #include "pipescan/profile/ring_scan.h"
 #include "pipescan/profile/scan_core_options.h"
+#include "pipescan/profile/stereo_agreement.h"
 #include "pipescan/profile/stereo_frame.h"
 #include "pipescan/vision/laser_plane_estimator.h"
 
@@ -26,6 +28,7 @@ struct FusionStats {
   int rejectedPoints = 0;  ///< Stereo and plane depths disagreed: no point.
   int colouredPoints = 0;  ///< Points given a colour from the colour image.
   bool planeUpdated = false;
+  StereoAgreement stereoAgreement;  ///< Not consistent: no stereo depth was fused this frame.
 };
 
 /// The scan core's second half, on a StereoFrame: the laser plane (online estimate from the
@@ -61,6 +64,7 @@ class FusionStage {
   AxisEstimator axisEstimator_;
   Odometry odometry_;
   RingColourizer colourizer_;
+  std::vector<float> agreementScratch_;  // one slot per ray, reserved once
   FusionStats stats_;
 };
 
