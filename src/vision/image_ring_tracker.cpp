@@ -24,23 +24,46 @@ ImageRingTracker::ImageRingTracker(int rayCount, int imageWidth, int imageHeight
       packedY_(hits_.size()),
       fitUse_(hits_.size(), 1),
       fitWeights_(hits_.size()),
-      fitScratch_(hits_.size()) {}
+      fitScratch_(hits_.size()),
+      blockMedian_(static_cast<std::size_t>(std::clamp(caster_.rayCount() / 8, 1, 360))),
+      blockReference_(blockMedian_.size()) {}
 
 void ImageRingTracker::rejectDimHits() {
-  // The laser's brightness varies smoothly around the ring (within a factor ~2); a stripe much
-  // dimmer than the ring's typical one is partly hidden (behind a protrusion, at a hole's edge)
-  // and its centroid is pulled off the centre line.
-  // The typical contrast from an even subsample of at most ~600 rays, like the circle fit's.
-  const std::size_t stride = (hits_.size() + kCircleFitPoints - 1) / kCircleFitPoints;
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < hits_.size(); i += stride) {
-    if (hits_[i].valid) fitScratch_[n++] = hits_[i].contrastDn;
+  // A real laser ring's brightness varies 4-20x around the ring (a cone mirror's harmonics, dirt
+  // on the window, wet and dry wall), but smoothly over a few degrees. A stripe much dimmer than
+  // its neighbours along the ring is partly hidden (behind a protrusion, at a hole's edge) and
+  // its centroid is pulled off the centre line; an evenly faint sector is not. So each stripe is
+  // judged against the local typical contrast: the median, over +-localWindowDeg of clock angle,
+  // of per-block medians (blocks of about a degree; a median of medians, cheap and robust to
+  // the dip itself).
+  const std::size_t rays = hits_.size();
+  const std::size_t blocks = blockReference_.size();
+  const std::size_t perBlock = (rays + blocks - 1) / blocks;
+  for (std::size_t b = 0; b < blocks; ++b) {
+    std::size_t n = 0;
+    for (std::size_t i = b * perBlock; i < std::min(rays, (b + 1) * perBlock); ++i) {
+      if (hits_[i].valid) fitScratch_[n++] = hits_[i].contrastDn;
+    }
+    blockMedian_[b] = n > 0 ? medianInPlace(fitScratch_.data(), n) : -1.0f;
   }
-  if (n == 0) return;
-  const float threshold =
-      static_cast<float>(options_.minRelativeContrast) * medianInPlace(fitScratch_.data(), n);
-  for (StripeHit& hit : hits_) {
-    if (hit.valid && hit.contrastDn < threshold) hit.valid = false;
+  const int reach = std::max(1, static_cast<int>(std::lround(options_.localWindowDeg / 360.0 *
+                                                             static_cast<double>(blocks))));
+  for (std::size_t b = 0; b < blocks; ++b) {
+    std::size_t n = 0;
+    for (int k = -reach; k <= reach; ++k) {
+      const auto j = static_cast<std::size_t>(
+          (static_cast<long>(b) + k + static_cast<long>(blocks)) % static_cast<long>(blocks));
+      if (blockMedian_[j] >= 0.0f) fitScratch_[n++] = blockMedian_[j];
+    }
+    blockReference_[b] = n > 0 ? medianInPlace(fitScratch_.data(), n) : 0.0f;
+  }
+  const auto relative = static_cast<float>(options_.minRelativeContrast);
+  for (std::size_t i = 0; i < rays; ++i) {
+    StripeHit& hit = hits_[i];
+    if (hit.valid && hit.contrastDn < relative * blockReference_[i / perBlock]) {
+      hit.valid = false;
+      hit.reject = static_cast<std::uint8_t>(StripeReject::LocalDip);
+    }
   }
 }
 

@@ -106,7 +106,11 @@ StripeHit StripeRayCaster::castRay(const cv::Mat& image, const Eigen::Vector2d& 
     previous2 = previous1;
     previous1 = value;
   }
-  if (bestRadius < 0) return {};
+  if (bestRadius < 0) {
+    StripeHit none;
+    none.reject = static_cast<std::uint8_t>(StripeReject::OutOfView);
+    return none;
+  }
   return refine(image, centrePx, ray, bestRadius);
 }
 
@@ -135,6 +139,9 @@ StripeHit StripeRayCaster::refine(const cv::Mat& image, const Eigen::Vector2d& c
   alignas(16) std::int32_t raw[kMaxSamples + 4];  // fixed point, 1 grey level = kFixedOne
   float centre = static_cast<float>(coarseRadiusPx) * axis.majorPerT;  // u
   StripeHit hit;
+  StripeHit outOfView;
+  outOfView.reject = static_cast<std::uint8_t>(StripeReject::OutOfView);
+  const float saturationRaw = static_cast<float>(options_.saturationDn) * kFixedOne;
   // Re-centre the window on the estimate until it stops moving, so the window (and the
   // background line through its ends) is symmetric about the stripe and the centroid unbiased.
   for (int pass = 0; pass < 4; ++pass) {
@@ -144,18 +151,18 @@ StripeHit StripeRayCaster::refine(const cv::Mat& image, const Eigen::Vector2d& c
     const float first = centre - windowHalf - 2.0f;
     const float firstMajor =
         axis.majorForward ? std::ceil(centreMajor + first) : std::floor(centreMajor - first);
-    if (!(firstMajor >= 0.0f && firstMajor <= static_cast<float>(majorSize - 1))) return {};
+    if (!(firstMajor >= 0.0f && firstMajor <= static_cast<float>(majorSize - 1))) return outOfView;
     const float rawU0 = axis.majorForward ? firstMajor - centreMajor : centreMajor - firstMajor;
     const int rawCount = static_cast<int>(centre + windowHalf + 2.0f - rawU0) + 1;
     const float lastMajor =
         firstMajor + static_cast<float>(axis.majorForward ? rawCount - 1 : 1 - rawCount);
-    if (!(lastMajor >= 0.0f && lastMajor <= static_cast<float>(majorSize - 1))) return {};
+    if (!(lastMajor >= 0.0f && lastMajor <= static_cast<float>(majorSize - 1))) return outOfView;
     const float minor0 = centreMinor + axis.minorPerU * rawU0;
     const float minorLast = minor0 + axis.minorPerU * static_cast<float>(rawCount - 1);
     // A margin for the fixed-point step's rounding (< 1e-3 px over the samples).
     if (!(minor0 >= kMinorMargin && minorLast >= kMinorMargin &&
           minor0 < minorLimit - kMinorMargin && minorLast < minorLimit - kMinorMargin)) {
-      return {};
+      return outOfView;
     }
     const std::uint8_t* pixel = image.data + static_cast<std::ptrdiff_t>(firstMajor) * majorUnit;
     auto minor = static_cast<std::int32_t>(minor0 * kFixedOne);
@@ -193,6 +200,7 @@ StripeHit StripeRayCaster::refine(const cv::Mat& image, const Eigen::Vector2d& c
     const Float4 zero = splat(0.0f);
     const Float4 one = splat(1.0f);
     Float4 sumWeight = zero, sumFirst = zero, sumSecond = zero, sumThird = zero, peak = zero;
+    Float4 rawPeak = zero;
     Float4 noise0 = zero, noise1 = zero, noise2 = zero;
     Float4 offset = splat(u0 - centre) + Float4{0.0f, 1.0f, 2.0f, 3.0f};
     for (int block = 0; block < blocks; ++block, offset += splat(4.0f)) {
@@ -214,6 +222,8 @@ StripeHit StripeRayCaster::refine(const cv::Mat& image, const Eigen::Vector2d& c
       const Float4 rawExcess =
           inside * (__builtin_convertvector(raw1, Float4) * splat(kGreyPerRaw) - background);
       peak = rawExcess > peak ? rawExcess : peak;
+      const Float4 rawInside = inside > zero ? __builtin_convertvector(raw1, Float4) : zero;
+      rawPeak = rawInside > rawPeak ? rawInside : rawPeak;
       const Float4 first1 = weighted * offset;
       const Float4 second = first1 * offset;
       sumWeight += weighted;
@@ -229,7 +239,11 @@ StripeHit StripeRayCaster::refine(const cv::Mat& image, const Eigen::Vector2d& c
     const Float4 moments = sum4x4(sumWeight, sumFirst, sumSecond, sumThird);
     const Float4 noise = sum4x4(noise0, noise1, noise2, zero);
     const float totalWeight = moments[0];
-    if (!(totalWeight > 0.0f)) return {};
+    if (!(totalWeight > 0.0f)) {
+      StripeHit none;
+      none.reject = static_cast<std::uint8_t>(StripeReject::NotFound);
+      return none;
+    }
     const float shift = moments[1] / totalWeight;
     const float meanSecond = moments[2] / totalWeight;
     const float meanThird = moments[3] / totalWeight;
@@ -238,6 +252,9 @@ StripeHit StripeRayCaster::refine(const cv::Mat& image, const Eigen::Vector2d& c
         kSmoothedVarianceShare *
         std::max(noise[2] - 2.0f * shift * noise[1] + shift * shift * noise[0], 0.0f);
     hit.contrastDn = std::max(std::max(peak[0], peak[1]), std::max(peak[2], peak[3]));
+    hit.saturated =
+        std::max(std::max(rawPeak[0], rawPeak[1]), std::max(rawPeak[2], rawPeak[3])) >=
+        saturationRaw;
     // The smoothing adds its own variance (0.5 px^2) to the profile's; the third central
     // moment it leaves alone.
     const float variance = std::max(meanSecond - shift * shift - kSmoothingVariance, 0.0f);
@@ -248,17 +265,28 @@ StripeHit StripeRayCaster::refine(const cv::Mat& image, const Eigen::Vector2d& c
     const float thirdCentral = meanThird - 3.0f * shift * meanSecond + 2.0f * shift * shift * shift;
     hit.skewness = variance > 0.0f ? thirdCentral / (variance * width) : 0.0f;
     hit.sigmaPx = std::sqrt(varianceSum) / totalWeight * axis.tPerMajor;
+    hit.signalToNoise =
+        totalWeight / std::sqrt(std::max(kSmoothedVarianceShare * noise[0], 1e-12f));
     centre += shift;
     // Centred to a quarter pixel the window's asymmetry biases the centroid by < 0.005 px
     // (tested): another pass would change nothing measurable.
     if (std::abs(shift) < 0.25f * axis.majorPerT) break;
   }
   hit.radiusPx = centre * axis.tPerMajor;
-  hit.valid =
-      hit.contrastDn >= static_cast<float>(options_.minContrastDn) &&
-      hit.widthPx <= static_cast<float>(options_.maxWidthPx) &&
-      std::abs(hit.skewness) <= static_cast<float>(options_.maxSkewness) &&
+  // A clipped stripe: the centre of its flat top is what the centroid finds, symmetric as long
+  // as the clipping is, but blooming and speckle on the plateau move it more than the noise
+  // model says; its sigma gets a floor so that fusion weighs it fairly against the plane.
+  hit.sigmaPx = std::max(hit.sigmaPx, static_cast<float>(hit.saturated ? options_.saturatedSigmaPx
+                                                                        : options_.minSigmaPx));
+  const bool bright = hit.contrastDn >= static_cast<float>(options_.minContrastDn) &&
+                      hit.signalToNoise >= static_cast<float>(options_.minSignalToNoise);
+  const bool shaped = hit.widthPx <= static_cast<float>(options_.maxWidthPx) &&
+                      std::abs(hit.skewness) <= static_cast<float>(options_.maxSkewness);
+  const bool inWindow =
       std::abs(hit.radiusPx - static_cast<float>(coarseRadiusPx)) <= static_cast<float>(half);
+  hit.valid = bright && shaped && inWindow;
+  hit.reject = static_cast<std::uint8_t>(
+      hit.valid ? StripeReject::None : (!bright ? StripeReject::NotFound : StripeReject::Misshapen));
   return hit;
 }
 

@@ -17,8 +17,10 @@ struct RingTrackerOptions {
   double minValidFraction = 0.2;      ///< Fewer valid rays: the frame has no usable ring.
   int lostFramesBeforeReacquire = 3;  ///< Consecutive ring-less frames before a fresh search.
   double minCircleScalePx = 0.75;     ///< Floor of the robust residual scale of the circle fit.
-  double minRelativeContrast = 0.35;  ///< Stripes dimmer than this share of the ring's median
-                                      ///< contrast are partly hidden: rejected.
+  double minRelativeContrast = 0.35;  ///< Stripes dimmer than this share of the median contrast
+                                      ///< of their neighbours along the ring are partly
+                                      ///< hidden: rejected.
+  double localWindowDeg = 4.0;        ///< The neighbours: +- this clock angle.
 };
 
 /// Follows the laser ring in one camera's raw image from frame to frame. Acquisition (first
@@ -79,6 +81,8 @@ class ImageRingTracker {
   std::vector<unsigned char> fitUse_;  // all ones: every packed point is used
   std::vector<float> fitWeights_;
   std::vector<float> fitScratch_;
+  std::vector<float> blockMedian_;     // per block of rays (about a degree), -1: no valid hit
+  std::vector<float> blockReference_;  // the local typical contrast of each block
 };
 
 }  // namespace pipescan::vision

@@ -15,11 +15,35 @@ struct StripeOptions {
   int trackHalfWindowPx = 6;      ///< Coarse search ± around the neighbouring ray's radius.
   int predictHalfWindowPx = 30;   ///< Coarse search ± around the previous frame's radius.
   int fineHalfWindowPx = 5;       ///< Sub-pixel centroid window ±, px (about 3 stripe sigma).
-  double minContrastDn = 18.0;    ///< Peak above the local background, 8-bit grey levels.
+  /// Absolute floor of the peak above the local background, 8-bit grey levels. Faintness
+  /// relative to the ring is judged against the neighbouring stripes
+  /// (RingTrackerOptions::minRelativeContrast), not here. Lower floors (12-15 DN) keep more of
+  /// a ring's faintest sector but, measured on real_300, also let a wet pipe's reflections
+  /// near the water line through.
+  double minContrastDn = 18.0;
+  /// The background-subtracted profile's integral over its noise (read + shot) must reach
+  /// this: a stripe of 14 DN and sigma 1.6 px on a 40 DN wall gives ~8, pure noise ~1-3.
+  double minSignalToNoise = 5.0;
+  /// Floor of the per-point sigma: speckle and the stripe model's own limits, px.
+  double minSigmaPx = 0.02;
+  /// Floor of the sigma of a clipped (saturated) stripe: its flat top carries no centre
+  /// information and its blooming differs between the cameras, px.
+  double saturatedSigmaPx = 0.12;
+  double saturationDn = 250.0;  ///< A raw sample at or above this is clipped.
   double maxWidthPx = 4.5;        ///< Wider (rms) profiles are blobs/reflections, rejected.
   double maxSkewness = 0.6;       ///< More lopsided profiles are partly occluded, rejected.
   double readNoiseDn = 2.0;       ///< Sensor read noise, for the per-point uncertainty.
   double shotNoiseGainDn = 0.25;  ///< Variance per grey level (photon transfer gain).
+};
+
+/// Why a ray has no valid stripe (StripeHit::reject), for the ring's missing-wall reasons.
+enum class StripeReject : std::uint8_t {
+  None = 0,
+  NotFound = 1,    ///< Nothing above the noise floor on the ray (too faint or no laser there).
+  OutOfView = 2,   ///< The search window left the image.
+  Misshapen = 3,   ///< Too wide or lopsided: partly hidden, split by an edge, or a blob.
+  LocalDip = 4,    ///< Much dimmer than its neighbours along the ring: partly hidden.
+  Ambiguous = 5,   ///< Two stripes on the ray that continuity cannot tell apart (reflection).
 };
 
 /// What one ray found: the stripe centre at `radiusPx` from the cast centre, or nothing.
@@ -29,6 +53,10 @@ struct StripeHit {
   float widthPx = 0.0f;     ///< RMS width of the background-subtracted profile.
   float skewness = 0.0f;    ///< Third standardised moment of the profile (0: symmetric).
   float sigmaPx = 0.0f;     ///< Expected 1-sigma error of radiusPx from image noise.
+  float signalToNoise = 0.0f;  ///< The profile's integral over its noise.
+  bool saturated = false;      ///< The profile's peak is clipped.
+  /// Why the hit is not valid (StripeReject::None when valid, or before acceptance rules).
+  std::uint8_t reject = 0;
   bool valid = false;
 };
 
