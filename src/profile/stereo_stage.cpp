@@ -32,6 +32,24 @@ int rectifyRing(const vision::ImageRingTracker& tracker, const vision::Rectifica
   return count;
 }
 
+// The ring's reason for a ray whose stripe search found nothing usable.
+WallReason reasonFor(const vision::StripeHit& hit) {
+  if (hit.valid) return WallReason::OutOfView;  // a stripe the rectification refused
+  switch (static_cast<vision::StripeReject>(hit.reject)) {
+    case vision::StripeReject::OutOfView:
+      return WallReason::OutOfView;
+    case vision::StripeReject::Misshapen:
+    case vision::StripeReject::LocalDip:
+      return WallReason::Occluded;
+    case vision::StripeReject::Ambiguous:
+      return WallReason::Reflection;
+    case vision::StripeReject::None:
+    case vision::StripeReject::NotFound:
+      break;
+  }
+  return WallReason::TooFaint;
+}
+
 }  // namespace
 
 StereoStage::StereoStage(const geometry::Rig& rig, const ScanCoreOptions& options)
@@ -100,7 +118,15 @@ void StereoStage::triangulate(int begin, int end, StereoFrame& out) const {
     RayDepth& depth = out.rays[i];
     depth.hasRay = false;
     depth.hasStereo = false;
-    if (!out.leftFound || !leftRect_.valid[i]) continue;
+    if (!out.leftFound) {
+      depth.missing = WallReason::LaserOff;
+      continue;
+    }
+    if (!leftRect_.valid[i]) {
+      depth.missing = reasonFor(hits[i]);
+      continue;
+    }
+    depth.missing = WallReason::Measured;
     const Eigen::Vector2f& leftPx = leftRect_.pointPx[i];
     const Eigen::Vector2d normalized = rectification_.unrectifyLeft(leftPx.cast<double>());
     const Eigen::Vector3d direction =

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -13,6 +14,32 @@ enum class PointMethod : std::uint8_t {
   LaserPlane = 1,  ///< Left ray intersected with the laser plane (where stereo is ill-posed).
   Fused = 2,       ///< Inverse-variance combination of both along the left ray.
 };
+
+/// Why a ray's slot of the ring has no point, or that it has one (docs/outputs.md "Missing
+/// wall"). Set where the decision is made: the stripe search (vision), the stereo stage, fusion
+/// and the cross-section fit. Values are on the wire: never renumber, only append.
+enum class WallReason : std::uint8_t {
+  Measured = 0,      ///< The slot has a point on the wall.
+  LaserOff = 1,      ///< No ring in the image at all (laser off, or nothing it lights is seen).
+  TooFaint = 2,      ///< No stripe above the noise floor on this ray.
+  Occluded = 3,      ///< A stripe partly hidden (dimmer than its neighbours, lopsided, split).
+  Reflection = 4,    ///< Two stripes on the ray that the ring's continuity cannot tell apart.
+  Water = 5,         ///< The laser draws on standing water here, not on the wall.
+  Disagreement = 6,  ///< Stereo and the laser plane disagree beyond their errors.
+  OutOfView = 7,     ///< The ray leaves the image (or its rectified range) before the stripe.
+  Outlier = 8,       ///< A point far off the fitted section: not the wall (debris, glare).
+  NoDepth = 9,       ///< A stripe, but neither stereo nor a laser plane gives its depth yet.
+};
+inline constexpr std::size_t kWallReasonCount = 10;
+
+/// The reason's name in profiles.csv's column names and docs/outputs.md ("water", ...).
+constexpr const char* wallReasonName(WallReason reason) {
+  constexpr const char* kNames[kWallReasonCount] = {
+      "measured",     "laser_off",   "too_faint", "occluded", "reflection",
+      "water",        "disagreement", "out_of_view", "outlier",  "no_depth"};
+  const auto index = static_cast<std::size_t>(reason);
+  return index < kWallReasonCount ? kNames[index] : "unknown";
+}
 
 /// One measured point of the laser ring on the pipe wall. Plain value type.
 struct RingPoint {
@@ -29,6 +56,7 @@ struct RingPoint {
   PointMethod method = PointMethod::Stereo;
   bool valid = false;      ///< False: this ray found no usable point; other fields undefined.
   bool hasColour = false;  ///< False: the point is outside or behind the colour camera.
+  WallReason reason = WallReason::Measured;  ///< Measured when valid; else why not.
   std::uint8_t red = 0;
   std::uint8_t green = 0;
   std::uint8_t blue = 0;
@@ -67,8 +95,26 @@ struct RingScan {
   double waterDepthMm = 0.0;  ///< Standing water at the invert (its flat surface seen by the
                               ///< laser; those points are not the wall and are invalid), 0: none.
   RobotPose pose;
+  /// Share of the ring's slots (rays) by WallReason, percent, summing to 100 (tallyWallShares).
+  std::array<float, kWallReasonCount> wallSharePct{};
 
   std::vector<RingPoint> points;  ///< One slot per ray; reserved once, never reallocated.
 };
+
+/// Fills ring.wallSharePct from its points' reasons (a point not valid but marked Measured
+/// counts as Outlier: something rejected it without saying why). Allocation-free.
+inline void tallyWallShares(RingScan& ring) {
+  std::array<int, kWallReasonCount> counts{};
+  for (RingPoint& point : ring.points) {
+    if (!point.valid && point.reason == WallReason::Measured) point.reason = WallReason::Outlier;
+    if (point.valid) point.reason = WallReason::Measured;
+    const auto index = static_cast<std::size_t>(point.reason);
+    ++counts[index < kWallReasonCount ? index : static_cast<std::size_t>(WallReason::Outlier)];
+  }
+  const float perSlot = ring.points.empty() ? 0.0f : 100.0f / static_cast<float>(ring.points.size());
+  for (std::size_t k = 0; k < kWallReasonCount; ++k) {
+    ring.wallSharePct[k] = static_cast<float>(counts[k]) * perSlot;
+  }
+}
 
 }  // namespace pipescan::profile

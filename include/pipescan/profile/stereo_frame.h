@@ -5,6 +5,8 @@
 
 #include <Eigen/Core>
 
+#include "pipescan/profile/ring_scan.h"
+
 namespace pipescan::profile {
 
 /// The depth found along one left-image ray by the stereo stage.
@@ -16,6 +18,7 @@ struct RayDepth {
   float contrastDn = 0.0f;  ///< The left stripe's contrast (for the point's quality).
   bool hasRay = false;      ///< The left image has the stripe on this ray.
   bool hasStereo = false;   ///< ... and a well-conditioned stereo depth.
+  WallReason missing = WallReason::Measured;  ///< Why not hasRay (vision's reason).
 };
 
 /// What the stereo stage hands the fusion stage for one frame set: everything fusion needs, so
