@@ -37,6 +37,7 @@ void FusionStage::fuse(const StereoFrame& frame, const cv::Mat& colourBgr, RingS
   measure(frame, ring);
   // Also when measure() found no ring: colour() clears every point's colour then.
   stats_.colouredPoints = static_cast<int>(colourizer_.colour(ring, colourBgr));
+  tallyWallShares(ring);
 }
 
 void FusionStage::measure(const StereoFrame& frame, RingScan& ring) {
@@ -52,7 +53,10 @@ void FusionStage::measure(const StereoFrame& frame, RingScan& ring) {
   ring.fitRmsMm = 0.0;
   ring.waterDepthMm = 0.0;
   ring.pose = {};
-  for (RingPoint& point : ring.points) point.valid = false;
+  for (RingPoint& point : ring.points) {
+    point.valid = false;
+    point.reason = WallReason::LaserOff;
+  }
   if (!frame.leftFound || frame.rays.size() != rays) return;
 
   // The plane from this frame's well-conditioned stereo points (and the past frames').
@@ -88,6 +92,7 @@ void FusionStage::measure(const StereoFrame& frame, RingScan& ring) {
   for (std::size_t i = 0; i < rays; ++i) {
     const RayDepth& depth = frame.rays[i];
     RingPoint& point = ring.points[i];
+    point.reason = depth.missing;
     if (!depth.hasRay) continue;
     const Eigen::Vector3d direction = depth.direction.cast<double>();
     double range = 0.0;
@@ -108,6 +113,7 @@ void FusionStage::measure(const StereoFrame& frame, RingScan& ring) {
       if (std::abs(stereoRange - *planeRange) >
           5.0 * std::sqrt(stereoSigma * stereoSigma + planeRangeSigma * planeRangeSigma)) {
         ++stats_.rejectedPoints;
+        point.reason = WallReason::Disagreement;
         continue;
       }
       const double ws = 1.0 / (stereoSigma * stereoSigma);
@@ -124,6 +130,7 @@ void FusionStage::measure(const StereoFrame& frame, RingScan& ring) {
       rangeSigma = planeRangeSigma;
       method = PointMethod::LaserPlane;
     } else {
+      point.reason = WallReason::NoDepth;
       continue;
     }
     const Eigen::Vector3d position = range * direction;
