@@ -83,7 +83,10 @@ double CrossSectionFitter::removeWaterLine(RingScan& ring, const CrossSection& s
     const Eigen::Vector3f relative = point.positionMm - centre;
     const double u = static_cast<double>(relative.dot(right));
     const double v = static_cast<double>(relative.dot(down));
-    if (std::abs(v - (slope * u + intercept)) < tolerance) point.valid = false;
+    if (std::abs(v - (slope * u + intercept)) < tolerance) {
+      point.valid = false;
+      point.reason = WallReason::Water;
+    }
   }
   return std::max(section.modelRadiusMm(std::numbers::pi) - intercept, 0.0);
 }
@@ -385,6 +388,7 @@ std::size_t CrossSectionFitter::measurePoints(RingScan& ring, const CrossSection
     point.localDeviationMm = static_cast<float>(static_cast<double>(rho) - model);
     if (std::abs(static_cast<double>(point.localDeviationMm)) > maxDeviation) {
       point.valid = false;
+      point.reason = WallReason::Outlier;
       continue;
     }
     ++wallPoints;
