@@ -75,6 +75,10 @@ DefectSegmenter::DefectSegmenter(int clockBins, double rowMm, const DefectOption
     throw InputError("defect option min_area_mm2 = " + std::to_string(options.minAreaMm2) +
                      ": must be >= 0");
   }
+  if (!(options.broadAreaMm2 >= 0.0)) {
+    throw InputError("defect option broad_area_mm2 = " + std::to_string(options.broadAreaMm2) +
+                     ": must be >= 0 (0: off)");
+  }
   if (!(options.peakWindowMm >= 0.0 && options.peakWindowMm <= 50.0)) {
     throw InputError("defect option peak_window_mm = " + std::to_string(options.peakWindowMm) +
                      ": must be in [0, 50]");
@@ -324,7 +328,8 @@ void DefectSegmenter::emit(std::int32_t root) {
   // defect's edge) are not a defect.
   const bool peakOnItsSide =
       region.sign * region.peakMm >= static_cast<float>(options_.extentThresholdMm);
-  if (!region.seeded || region.cells == 0 || region.areaMm2 < options_.minAreaMm2 ||
+  const bool broad = options_.broadAreaMm2 > 0.0 && region.areaMm2 >= options_.broadAreaMm2;
+  if (!(region.seeded || broad) || region.cells == 0 || region.areaMm2 < options_.minAreaMm2 ||
       !peakOnItsSide) {
     return;
   }

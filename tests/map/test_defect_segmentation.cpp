@@ -296,6 +296,45 @@ TEST_CASE("a snapshot is a finished copy and the map goes on unchanged", "[map][
   }
 }
 
+TEST_CASE("a broad, shallow material loss is a defect though it never reaches the threshold",
+          "[map][defects]") {
+  // Corrosion that took 0.6-0.9 mm off a large area: below the 1 mm seed threshold everywhere,
+  // but hundreds of cells past the 0.5 mm extent threshold, which noise never connects.
+  for (const double radiusMm : {150.0, 300.0}) {
+    for (const double depthMm : {0.65, 0.9}) {
+      DYNAMIC_SECTION("radius " << radiusMm << " mm, depth " << depthMm << " mm") {
+        SyntheticPipe pipe;
+        pipe.radiusMm = radiusMm;
+        SyntheticDefect loss;  // 60 mm along, 40 deg around
+        loss.startMm = 100.0;
+        loss.endMm = 160.0;
+        loss.clockFromDeg = 200.0;
+        loss.clockToDeg = 240.0;
+        loss.depthMm = depthMm;
+        pipe.defects = {loss};
+        RingSampling sampling;
+        sampling.points = radiusMm > 200.0 ? 3000 : 1500;
+        sampling.noiseMm = 0.08;
+        sampling.outlierFraction = 0.003;
+        const std::vector<Defect> found =
+            scan(pipe, 0.0, 260.0, 1.0, sampling, static_cast<unsigned>(31 + 10 * depthMm));
+        REQUIRE(found.size() == 1);
+        CHECK(found[0].kind == DefectKind::Cavity);
+        CHECK(std::abs(found[0].startMm - loss.startMm) <= kExtentToleranceMm);
+        CHECK(std::abs(found[0].endMm - loss.endMm) <= kExtentToleranceMm);
+        CHECK(std::abs(found[0].peakMm - depthMm) <= 0.2);
+        // Without the broad-area rule a loss well below the threshold (by 4 sigma of the
+        // noise) is missed; one closer to it may be seeded by a noisy cell.
+        if (depthMm < 0.7) {
+          DeviationMapOptions narrow;
+          narrow.defects.broadAreaMm2 = 0.0;
+          CHECK(scan(pipe, 0.0, 260.0, 1.0, sampling, 31, narrow).empty());
+        }
+      }
+    }
+  }
+}
+
 TEST_CASE("an all-round band is a defect but a step in diameter is not", "[map][defects]") {
   // The scan core's circle fit follows a change all round the wall, so each ring's own
   // deviation does not show it; the rings' radius against its median along the pipe does.
@@ -364,6 +403,9 @@ TEST_CASE("options out of range are refused with the option named", "[map][defec
   options = {};
   options.defects.extentThresholdMm = 2.0;  // above the threshold
   CHECK_THROWS_WITH(DeviationMap(options), Catch::Contains("extent_threshold_mm"));
+  options = {};
+  options.defects.broadAreaMm2 = -1.0;
+  CHECK_THROWS_WITH(DeviationMap(options), Catch::Contains("broad_area_mm2"));
   options = {};
   options.filter.shapeHarmonics = 7;
   CHECK_THROWS_AS(DeviationMap(options), pipescan::InputError);

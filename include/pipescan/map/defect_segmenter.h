@@ -20,6 +20,12 @@ struct DefectOptions {
   /// So are regions whose peak (averaged, below) does not reach extentThresholdMm on their own
   /// side (a few cells of one sign inside a neighbourhood of the other).
   double minAreaMm2 = 5.0;
+  /// A region that never reaches thresholdMm is still a defect when its wall area reaches this
+  /// (mm^2) and its averaged peak reaches extentThresholdMm: a broad, shallow material loss or
+  /// deposit (e.g. 1 mm deep over 20 x 20 mm). Hundreds of connected cells past the extent
+  /// threshold are far beyond what point noise makes (the ring filter has removed the smooth
+  /// shapes a fit leaves). 0: off.
+  double broadAreaMm2 = 400.0;
   /// The peak is the extreme of the field averaged over a window about peakWindowMm square on
   /// the wall (an odd number of rows and columns, at most 5 x 5 cells; 0: single cells). The
   /// extreme of single noisy cells over a large flat defect would be biased outwards by about
