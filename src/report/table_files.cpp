@@ -61,7 +61,13 @@ void appendProfileCsvRow(std::string& out, const profile::RingScan& ring,
   out += ring.valid ? ",1," : ",0,";
   // Additions (docs/outputs.md): the encoder's own distance and the wheel-slip flag.
   numbers.append("encoder_distance_mm", ring.encoderDistanceMm, 3);
-  out += ring.slipping ? ",1\n" : ",0\n";
+  out += ring.slipping ? ",1" : ",0";
+  // The missing-wall reasons' shares of the ring's slots, in WallReason order (the header's).
+  for (std::size_t k = 0; k < profile::kWallReasonCount; ++k) {
+    out += ',';
+    numbers.append("wall share", static_cast<double>(ring.wallSharePct[k]), 2);
+  }
+  out += '\n';
 }
 
 void appendProfileCsvRow(std::string& out, const profile::RingScan& ring) {

@@ -293,7 +293,9 @@ TEST_CASE("profiles.csv and defects.csv keep their columns with hostile numbers"
     const auto fields = split(row, ',');
     REQUIRE(fields.size() == profileColumns);
     constexpr std::size_t kValidColumn = 10;  // the fixed header's flag, then the additions
-    for (std::size_t i = 2; i + 1 < fields.size(); ++i) {
+    constexpr std::size_t kSlipColumn = 12;   // a flag; then the wall shares (floats, 0 here)
+    for (std::size_t i = kSlipColumn + 1; i < fields.size(); ++i) CHECK(fields[i] == "0.00");
+    for (std::size_t i = 2; i < kSlipColumn; ++i) {
       if (i == kValidColumn) continue;
       if (!std::isfinite(value)) {
         CHECK(fields[i].empty());

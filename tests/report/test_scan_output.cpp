@@ -85,13 +85,17 @@ TEST_CASE("the OUT directory holds every file, per FORMAT.md", "[report][out]") 
   REQUIRE(profiles.size() == 421);
   CHECK(profiles[0] ==
         "frame,t_ns,distance_mm,center_x_mm,center_y_mm,diameter_mm,min_diameter_mm,"
-        "max_diameter_mm,ovality_pct,coverage_pct,valid,encoder_distance_mm,slip");
+        "max_diameter_mm,ovality_pct,coverage_pct,valid,encoder_distance_mm,slip,"
+        "wall_measured_pct,wall_laser_off_pct,wall_too_faint_pct,wall_occluded_pct,"
+        "wall_reflection_pct,wall_water_pct,wall_disagreement_pct,wall_out_of_view_pct,"
+        "wall_outlier_pct,wall_no_depth_pct");
   CHECK(profiles[1].starts_with("0,0,0.000,4.000,-3.000,"));
   // The emulated circle fit's diameter: 300 mm within the noise of a median of 720 points.
   CHECK(std::stod(profiles[1].substr(std::string("0,0,0.000,4.000,-3.000,").size())) ==
         Approx(300.0).margin(0.05));
-  CHECK(profiles[1].ends_with(",1,0.000,0"));  // valid; no encoder distance, no slip
-  CHECK(profiles[50] == "49,1633333317,49.000,,,,,,,4.00,0,0.000,0");
+  // valid; no encoder distance, no slip; these emulated rings carry no wall shares
+  CHECK(profiles[1].ends_with(",1,0.000,0,0.00,0.00,0.00,0.00,0.00,0.00,0.00,0.00,0.00,0.00"));
+  CHECK(profiles[50] == "49,1633333317,49.000,,,,,,,4.00,0,0.000,0,0.00,0.00,0.00,0.00,0.00,0.00,0.00,0.00,0.00,0.00");
 
   // defects.csv: the exact header and the three defects, by distance.
   const auto defects = lines(readText(out / "defects.csv"));

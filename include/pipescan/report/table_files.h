@@ -14,7 +14,11 @@ namespace pipescan::report {
 /// without the newline.
 inline constexpr std::string_view kProfilesCsvHeader =
     "frame,t_ns,distance_mm,center_x_mm,center_y_mm,diameter_mm,min_diameter_mm,"
-    "max_diameter_mm,ovality_pct,coverage_pct,valid,encoder_distance_mm,slip";
+    "max_diameter_mm,ovality_pct,coverage_pct,valid,encoder_distance_mm,slip,"
+    // The ring's slots by missing-wall reason (profile::WallReason order, docs/outputs.md).
+    "wall_measured_pct,wall_laser_off_pct,wall_too_faint_pct,wall_occluded_pct,"
+    "wall_reflection_pct,wall_water_pct,wall_disagreement_pct,wall_out_of_view_pct,"
+    "wall_outlier_pct,wall_no_depth_pct";
 /// defects.csv's header line (FORMAT.md), without the newline.
 inline constexpr std::string_view kDefectsCsvHeader =
     "id,kind,start_mm,end_mm,clock_from_deg,clock_to_deg,peak_mm,area_mm2";
