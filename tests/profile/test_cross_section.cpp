@@ -7,6 +7,9 @@
 #include "pipescan/geometry/rigid_transform.h"
 #include "pipescan/profile/axis_estimator.h"
 #include "pipescan/profile/cross_section_fitter.h"
+#include "pipescan/profile/scan_core.h"
+#include "pipescan/sim/scenario.h"
+#include "pipescan/sim/simulator.h"
 
 using namespace pipescan;
 using namespace pipescan::profile;
@@ -367,5 +370,70 @@ TEST_CASE("a side-slipping crawler's axis comes from its measured travel directi
       // Without slip both agree.
       CHECK(worstAxisErrorDeg(0.0, period, true, seed) < 0.15);
     }
+  }
+}
+
+namespace {
+
+struct ObliqueScore {
+  int rings = 0;
+  double diameterBiasMm = 0.0;
+  double worstOvalityErrorPct = 0.0;
+};
+
+// oblique_oval_300 (yaw 3 deg, pitch -2 deg, 3 % oval, side-slip up to 2 deg), run for 800 mm,
+// every 5th frame measured; when `measuredTravel`, the scan core gets the rig's true travel
+// direction between the measured frames (what the visual odometry measures). Scored after the
+// first 300 mm.
+ObliqueScore scoreObliqueOval(std::uint64_t seed, double slipPeriodMm, bool measuredTravel) {
+  sim::ScenarioParams params = sim::makeScenario("oblique_oval_300");
+  params.seed = seed;
+  params.frameCount = 800;  // the 3 deg yaw takes the rig 42 mm across the pipe
+  params.motion.sideSlipPeriodMm = slipPeriodMm;
+  sim::Simulator simulator(params);
+  ScanCoreOptions options;
+  options.rayCount = 1500;
+  ScanCore core(simulator.rig(), options);
+  FrameSet frame;
+  RingScan ring;
+  ObliqueScore score;
+  sim::FrameTruth previous;
+  double sumError = 0.0;
+  for (std::int64_t index = 0; index < params.frameCount; index += 5) {
+    simulator.render(index, frame);
+    const sim::FrameTruth truth = simulator.truth(index);
+    if (measuredTravel && index > 0) {
+      const Eigen::Vector3d travelInPipe =
+          truth.pipeFromRig.translation - previous.pipeFromRig.translation;
+      core.setTravelDirection(previous.pipeFromRig.rotation.transpose() * travelInPipe);
+    }
+    previous = truth;
+    core.process(frame, ring);
+    if (!ring.valid || truth.distanceMm < 300.0) continue;
+    ++score.rings;
+    sumError += ring.diameterMm - truth.meanDiameterMm;
+    score.worstOvalityErrorPct = std::max(score.worstOvalityErrorPct,
+                                          std::abs(ring.ovalityPct - params.pipe.ovalityPct));
+  }
+  score.diameterBiasMm = score.rings > 0 ? sumError / score.rings : 0.0;
+  return score;
+}
+
+}  // namespace
+
+TEST_CASE("an oblique oval pipe seen by a side-slipping crawler is measured perpendicular to "
+          "its axis when the travel direction is measured",
+          "[profile][axis][slow]") {
+  for (const auto& [seed, period] : {std::pair<std::uint64_t, double>{1, 1200.0}, {2, 800.0}}) {
+    const ObliqueScore measured = scoreObliqueOval(seed, period, true);
+    INFO("seed " << seed << ", slip period " << period << " mm: " << measured.rings
+                 << " rings, bias " << measured.diameterBiasMm << " mm, ovality worst "
+                 << measured.worstOvalityErrorPct << " %");
+    REQUIRE(measured.rings > 80);
+    // Issue 13's bars are 0.2 mm and 0.1 %. Measured: bias 0.002 / 0.0005 mm, ovality worst
+    // 0.002 %; the no-slip model gave -0.17 / -0.04 mm and 0.08 / 0.07 % on the same runs, so
+    // a quarter of the bars still tells the two apart.
+    CHECK(std::abs(measured.diameterBiasMm) <= 0.05);
+    CHECK(measured.worstOvalityErrorPct <= 0.025);
   }
 }

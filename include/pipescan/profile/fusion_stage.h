@@ -47,6 +47,16 @@ class FusionStage {
   /// an empty image, or one not of the rig's colour size and CV_8UC3, colours nothing).
   void fuse(const StereoFrame& frame, const cv::Mat& colourBgr, RingScan& ring);
 
+  /// The rig's measured direction of travel in its own frame since the previous ring (the
+  /// visual odometry's translation between colour frames, VisualMotion::translationMm): the
+  /// axis estimate corrects for side-slip with it (AxisEstimator::setTravelDirection). Holds
+  /// for the following rings until set again or cleared. The daemon and `pipescan process`
+  /// must set it at the same frames to give the same rings.
+  void setTravelDirection(const Eigen::Vector3d& directionInRig) {
+    axisEstimator_.setTravelDirection(directionInRig);
+  }
+  void clearTravelDirection() { axisEstimator_.clearTravelDirection(); }
+
   /// The laser plane in use now (rig or estimate), if any.
   std::optional<geometry::Plane> laserPlane() const;
   const vision::LaserPlaneEstimator& planeEstimator() const { return planeEstimator_; }

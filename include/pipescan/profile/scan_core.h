@@ -72,6 +72,12 @@ class ScanCore {
   /// from frame.rgb when it holds the rig's colour image (else every point has no colour).
   void process(const FrameSet& frame, RingScan& ring);
 
+  /// The rig's measured direction of travel for the axis estimate (FusionStage).
+  void setTravelDirection(const Eigen::Vector3d& directionInRig) {
+    fusion_.setTravelDirection(directionInRig);
+  }
+  void clearTravelDirection() { fusion_.clearTravelDirection(); }
+
   int rayCount() const { return options_.rayCount; }
   const geometry::Rig& rig() const { return rig_; }
   const geometry::StereoRectification& rectification() const { return stereo_.rectification(); }
