@@ -71,6 +71,9 @@ void readCameras(TableReader table, CamerasConfig& cameras) {
                  {{"separate", CamerasConfig::Layout::Separate},
                   {"side-by-side", CamerasConfig::Layout::SideBySide}});
   table.readNumber("pair_tolerance_ms", cameras.pairToleranceMs, 0.01, 100.0);
+  table.readEnum("colour_sync", cameras.colourSync,
+                 {{"paired", CamerasConfig::ColourSync::Paired},
+                  {"latest", CamerasConfig::ColourSync::Latest}});
   table.readInteger("y16_shift", cameras.y16ShiftBits, 0, 8);
   readCamera(table.table("left"), cameras.left);
   readCamera(table.table("right"), cameras.right);

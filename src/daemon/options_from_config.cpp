@@ -93,6 +93,9 @@ hardware::V4l2FrameSourceOptions cameraSourceOptions(const config::CamerasConfig
   options.stereo = cameraSettings(cameras.stereo);
   options.colour = cameraSettings(cameras.colour);
   options.pairToleranceMs = cameras.pairToleranceMs;
+  options.colourSync = cameras.colourSync == config::CamerasConfig::ColourSync::Latest
+                           ? hardware::ColourSync::Latest
+                           : hardware::ColourSync::Paired;
   options.y16ShiftBits = cameras.y16ShiftBits;
   options.nameSetting = cameraSettingNamer();
   return options;

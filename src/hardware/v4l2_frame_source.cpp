@@ -36,8 +36,10 @@ V4l2FrameSource::V4l2FrameSource(V4l2Device& device, const geometry::Rig& rig,
       options_(std::move(options)),
       encoder_(encoder),
       clock_(clock),
-      assembler_(FrameSetAssemblerOptions{options_.pairToleranceMs, !options_.colour.device.empty(),
-                                          std::clamp(options_.slotsPerStream, 2, 8)}),
+      assembler_(FrameSetAssemblerOptions{
+          options_.pairToleranceMs,
+          !options_.colour.device.empty() && options_.colourSync == ColourSync::Paired,
+          std::clamp(options_.slotsPerStream, 2, 8)}),
       backoff_(options_.retryInitialNs, options_.retryMaximumNs) {
   const V4l2FrameSourceOptions& cameras = options_;
   const auto setting = [&](const std::string& role, const std::string& name) {
@@ -119,6 +121,7 @@ std::string V4l2FrameSource::streamingState() const {
 SourceStatus V4l2FrameSource::faultStatus(const std::string& why) {
   close();
   assembler_.reset();
+  hasLatestColour_ = false;
   if (!faulted_) ++health_.faults;  // one fault per outage, however many retries
   faulted_ = true;
   lastFault_ = why;
@@ -158,6 +161,9 @@ bool V4l2FrameSource::openAll() {
             device.converter->outputHeight(), device.converter->outputWidth(), type);
       }
     }
+  }
+  if (latestColour() && !options_.colour.device.empty()) {
+    latestColour_.create(rig_.rgb.heightPx, rig_.rgb.widthPx, CV_8UC3);
   }
   for (std::size_t i = 0; i < devices_.size(); ++i) {
     pollFds_[i] = pollfd{devices_[i].camera->fd(), POLLIN, 0};
@@ -203,6 +209,24 @@ bool V4l2FrameSource::drain(Device& device, std::string& fault) {
     }
     bool converted = false;
     int slot = -1, secondSlot = -1;
+    if (device.first == Stream::Colour && latestColour()) {
+      // Not paired: converted into a scratch image that becomes the newest colour frame.
+      cv::Mat& scratch = staging_[static_cast<int>(Stream::Colour)][0];
+      converted = !captured.corrupted &&
+                  device.converter->convert(captured.data, captured.bytesUsed, scratch, nullptr);
+      if (!camera.requeue(captured)) {
+        const int error = camera.lastErrno();
+        fault = camera.name() + (error == ENODEV ? " was unplugged (ENODEV): check the cable"
+                                                 : ": VIDIOC_QBUF failed");
+        return false;
+      }
+      if (converted) {
+        std::swap(scratch, latestColour_);
+        latestColourNs_ = captured.timestampNs;
+        hasLatestColour_ = true;
+      }
+      continue;
+    }
     if (!captured.corrupted) {
       slot = assembler_.acquireSlot(device.first);
       cv::Mat* second = nullptr;
@@ -239,15 +263,19 @@ void V4l2FrameSource::deliver(const AssembledSet& set, FrameSet& frame) {
   };
   swapIn(Stream::Left, frame.left);
   swapIn(Stream::Right, frame.right);
+  // Paired: the assembler pairs the colour frame within its tolerance, the set's instant.
+  std::int64_t rgbTimestampNs = set.timestampNs;
   if (assembler_.uses(Stream::Colour)) {
     swapIn(Stream::Colour, frame.rgb);
+  } else if (hasLatestColour_ && set.timestampNs - latestColourNs_ <= options_.colourMaxAgeNs) {
+    latestColour_.copyTo(frame.rgb);  // into the caller's buffer: no allocation once sized
+    rgbTimestampNs = latestColourNs_;
   } else {
     frame.rgb.release();
   }
   frame.index = stagingIndex_[static_cast<std::size_t>(set.slot[0])];
   frame.timestampNs = set.timestampNs;
-  // The assembler pairs the colour frame within its tolerance: the set's instant.
-  frame.rgbTimestampNs = frame.rgb.empty() ? 0 : set.timestampNs;
+  frame.rgbTimestampNs = frame.rgb.empty() ? 0 : rgbTimestampNs;
   frame.encoderCounts = encoder_ ? std::llround(encoder_->countsAt(set.timestampNs).counts) : 0;
   ++health_.framesDelivered;
 }

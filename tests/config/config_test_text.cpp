@@ -26,6 +26,7 @@ loop = true
 [cameras]
 layout = "side-by-side"
 pair_tolerance_ms = 0.5
+colour_sync = "latest"
 y16_shift = 2
 
 [cameras.left]

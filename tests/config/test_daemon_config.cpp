@@ -21,6 +21,7 @@ TEST_CASE("an empty config gives the documented defaults", "[config]") {
   CHECK(config.source == SourceKind::Sim);
   CHECK(config.sim.scenario == "defects_300");
   CHECK(config.sim.fps == 30.0);
+  CHECK(config.cameras.colourSync == CamerasConfig::ColourSync::Paired);  // behaviour as before
   CHECK(config.pipeline.queueDepth == 4);
   CHECK(config.pipeline.drop == DropPolicy::DropOldest);
   CHECK(config.cameras.layout == CamerasConfig::Layout::Separate);
@@ -59,6 +60,7 @@ TEST_CASE("every key is read into its member", "[config]") {
 
   CHECK(c.cameras.layout == CamerasConfig::Layout::SideBySide);
   CHECK(c.cameras.pairToleranceMs == 0.5);
+  CHECK(c.cameras.colourSync == CamerasConfig::ColourSync::Latest);
   CHECK(c.cameras.y16ShiftBits == 2);
   const CameraConfig& left = c.cameras.left;
   CHECK(left.device == "/dev/video10");

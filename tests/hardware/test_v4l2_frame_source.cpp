@@ -132,12 +132,12 @@ struct EmulatedRobot {
       const auto c = encodeYuyv(frame.rgb);
       left->deliver(l.data(), l.size(), sensorNs + kLeftDelayNs);
       if (dropRightAt != next) right->deliver(r.data(), r.size(), sensorNs + kRightDelayNs);
-      colour->deliver(c.data(), c.size(), sensorNs + kColourDelayNs);
+      if (next % colourEvery == 0) colour->deliver(c.data(), c.size(), sensorNs + colourDelayNs);
     } else {
       const auto s = encodeY16(sideBySide(frame.left, frame.right));
       const auto c = encodeMjpg(frame.rgb);
       left->deliver(s.data(), s.size(), sensorNs + kLeftDelayNs);
-      colour->deliver(c.data(), c.size(), sensorNs + kColourDelayNs);
+      if (next % colourEvery == 0) colour->deliver(c.data(), c.size(), sensorNs + colourDelayNs);
     }
     ++next;
   }
@@ -157,6 +157,8 @@ struct EmulatedRobot {
   bool feeding = true;  ///< Deliver frames when the source polls (renders the simulator's).
   int unplugAt = -1;
   int dropRightAt = -1;
+  int colourEvery = 1;                          ///< The colour camera delivers every Nth frame.
+  std::int64_t colourDelayNs = kColourDelayNs;  ///< Its exposure after the frame's instant.
   std::int64_t counts = 0;
 };
 
@@ -402,4 +404,86 @@ TEST_CASE("v4l2 source reuses its buffers and drops the set of a corrupted frame
   CHECK(buffers.size() <= 5);
   CHECK(source.health().framesDropped == 1);
   CHECK(source.health().framesDelivered == 29);
+}
+
+namespace {
+
+// A colour camera on its own clock at half the IR rate (15 against 30 fps), exposing 11 ms after
+// the IR pair: never within the 2 ms pairing tolerance.
+void slowColour(EmulatedRobot& robot, ColourSync sync) {
+  robot.colourEvery = 2;
+  robot.colourDelayNs = 11'000'000;
+  robot.options.colourSync = sync;
+}
+
+// Runs the robot until every IR frame was fed; the sets delivered.
+std::vector<FrameSet> runRobot(EmulatedRobot& robot, V4l2FrameSource& source) {
+  std::vector<FrameSet> sets;
+  FrameSet set;
+  for (int call = 0; call < 100 && robot.next < kFrames; ++call) {
+    if (source.next(set, std::chrono::milliseconds(100)) == source::SourceStatus::Frame) {
+      sets.push_back(FrameSet{set.index, set.timestampNs, set.encoderCounts, set.left.clone(),
+                              set.right.clone(), set.rgb.clone(), set.rgbTimestampNs});
+    }
+  }
+  while (source.next(set, std::chrono::milliseconds(1)) == source::SourceStatus::Frame) {
+    sets.push_back(FrameSet{set.index, set.timestampNs, set.encoderCounts, set.left.clone(),
+                            set.right.clone(), set.rgb.clone(), set.rgbTimestampNs});
+  }
+  return sets;
+}
+
+}  // namespace
+
+TEST_CASE("A slower colour camera on its own clock: latest colour keeps every IR set") {
+  const auto layout =
+      GENERATE(EmulatedRobot::Layout::SeparateGreyYuyv, EmulatedRobot::Layout::SideBySideY16Mjpg);
+  SECTION("paired colour loses the sets whose colour frame is not within the tolerance") {
+    EmulatedRobot robot(layout);
+    slowColour(robot, ColourSync::Paired);
+    V4l2FrameSource source(robot.driver, rendered().simulator.rig(), robot.options,
+                           robot.encoder.get(), robot.clock);
+    const std::vector<FrameSet> sets = runRobot(robot, source);
+    CHECK(sets.size() < static_cast<std::size_t>(kFrames) / 2);
+  }
+  SECTION("latest colour: every IR set, each with the newest colour frame and its own time") {
+    EmulatedRobot robot(layout);
+    slowColour(robot, ColourSync::Latest);
+    V4l2FrameSource source(robot.driver, rendered().simulator.rig(), robot.options,
+                           robot.encoder.get(), robot.clock);
+    const std::vector<FrameSet> sets = runRobot(robot, source);
+    REQUIRE(sets.size() == static_cast<std::size_t>(kFrames));
+    CHECK(source.health().framesDropped == 0);
+    std::set<std::int64_t> colourTimes;
+    std::int64_t lastColourNs = 0;
+    for (std::size_t i = 0; i < sets.size(); ++i) {
+      const FrameSet& set = sets[i];
+      INFO("set " << i);
+      CHECK(frameOf(set) == static_cast<int>(i));  // IR sets in order, none lost
+      if (set.rgb.empty()) {
+        CHECK(i == 0);  // only before the first colour frame arrived
+        continue;
+      }
+      REQUIRE(set.rgb.type() == CV_8UC3);
+      // The colour frame of an even IR frame j <= i, at its own exposure time.
+      bool matched = false;
+      for (int j = 0; j <= static_cast<int>(i); j += 2) {
+        const std::int64_t exposed =
+            kBaseNs + rendered().frames[static_cast<std::size_t>(j)].timestampNs + 11'000'000;
+        if (std::abs(set.rgbTimestampNs - exposed) < 1000) {
+          matched = true;
+          // The pixels are that frame's (lossy YUYV/MJPG: within a few grey levels on average).
+          const cv::Mat& truth = rendered().frames[static_cast<std::size_t>(j)].rgb;
+          CHECK(cv::norm(set.rgb, truth, cv::NORM_L1) / static_cast<double>(truth.total()) < 30.0);
+        }
+      }
+      CHECK(matched);
+      CHECK(set.rgbTimestampNs != set.timestampNs);
+      CHECK(set.rgbTimestampNs >= lastColourNs);  // never an older colour frame than before
+      lastColourNs = set.rgbTimestampNs;
+      colourTimes.insert(set.rgbTimestampNs);
+    }
+    CHECK(colourTimes.size() >=
+          static_cast<std::size_t>(kFrames) / 2 - 1);  // most colour frames used
+  }
 }

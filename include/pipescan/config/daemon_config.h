@@ -74,6 +74,11 @@ struct CamerasConfig {
   CameraConfig stereo;           ///< The side-by-side device (width = both images).
   CameraConfig colour;           ///< colour.device empty: no colour camera.
   double pairToleranceMs = 2.0;  ///< pair_tolerance_ms: frames of one set, 0.01..100.
+  enum class ColourSync { Paired, Latest };
+  /// colour_sync: "paired" (the colour frame is one of the set, within pair_tolerance_ms) |
+  /// "latest" (IR sets do not wait for colour: each carries the newest colour frame, with its
+  /// own exposure time; for a colour camera on its own clock or at a lower rate).
+  ColourSync colourSync = ColourSync::Paired;
   int y16ShiftBits = 8;  ///< y16_shift: right shift of Y16 pixels to 8 bit, 0..8 (2: 10-bit).
 
   bool operator==(const CamerasConfig&) const = default;

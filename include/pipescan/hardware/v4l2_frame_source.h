@@ -23,6 +23,13 @@
 namespace pipescan::hardware {
 
 /// Options of the camera source, fixed at construction.
+/// How the colour camera joins a set: Paired - its frame is one of the set, within the pairing
+/// tolerance (a camera triggered with the IR pair); a set without one is dropped. Latest - the
+/// IR sets do not wait for colour: each carries the newest colour frame (at most
+/// colourMaxAgeNs old, else none) with its own exposure time in FrameSet::rgbTimestampNs (a
+/// camera on its own clock, or slower than the IR pair).
+enum class ColourSync { Paired, Latest };
+
 /// How the IR pair is connected: two devices, or one side-by-side device (left half | right half).
 enum class CameraLayout { Separate, SideBySide };
 
@@ -35,8 +42,10 @@ struct V4l2FrameSourceOptions {
   V4l2CameraSettings stereo;     ///< Side-by-side layout: width = both images.
   V4l2CameraSettings colour;     ///< colour.device empty: no colour camera.
   double pairToleranceMs = 2.0;  ///< Frames of one set, 0.01..100 (FrameSetAssembler).
-  int y16ShiftBits = 8;          ///< Y16 -> 8 bit shift (FrameConverter), 0..8.
-  int slotsPerStream = 4;        ///< Staging images per stream (FrameSetAssembler), 2..8.
+  ColourSync colourSync = ColourSync::Paired;
+  std::int64_t colourMaxAgeNs = 1'000'000'000;  ///< Latest: an older colour frame is not used.
+  int y16ShiftBits = 8;                         ///< Y16 -> 8 bit shift (FrameConverter), 0..8.
+  int slotsPerStream = 4;  ///< Staging images per stream (FrameSetAssembler), 2..8.
   std::int64_t retryInitialNs = 1'000'000'000;   ///< Back-off after a fault: 1, 2, 4 ... s
   std::int64_t retryMaximumNs = 30'000'000'000;  ///< ... capped here.
   CameraSettingNamer nameSetting;  ///< How messages name a setting (V4l2CameraOptions).
@@ -97,6 +106,7 @@ class V4l2FrameSource final : public source::FrameSource {
   bool openAll();
   bool drain(Device& device, std::string& fault);
   void deliver(const AssembledSet& set, FrameSet& frame);
+  bool latestColour() const { return options_.colourSync == ColourSync::Latest; }
   std::string streamingState() const;
 
   V4l2Device& v4l2_;
@@ -109,6 +119,11 @@ class V4l2FrameSource final : public source::FrameSource {
   FrameSetAssembler assembler_;
   std::array<std::array<cv::Mat, 8>, kStreamCount> staging_;
   std::array<std::int64_t, 8> stagingIndex_{};  // left stream: frame number of each slot
+  // ColourSync::Latest: the newest colour frame, copied into every set while it is the newest
+  // (a slower colour camera's frame serves several sets, so it cannot be swapped out).
+  cv::Mat latestColour_;
+  std::int64_t latestColourNs_ = 0;
+  bool hasLatestColour_ = false;
   RetryBackoff backoff_;
   bool opened_ = false;
   bool faulted_ = false;
