@@ -12,5 +12,6 @@ list(APPEND PIPESCAN_MODULE_TESTS
   ${CMAKE_CURRENT_LIST_DIR}/test_slot_pool.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_stage_table.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_tether_sink.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/test_thread_placement.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_wake_event.cpp
 )
