@@ -83,6 +83,7 @@ void StereoStage::startFrame(const FrameSet& frame,
   }
   out.frameIndex = frame.index;
   out.timestampNs = frame.timestampNs;
+  out.rgbTimestampNs = frame.rgbTimestampNs;
   out.encoderCounts = frame.encoderCounts;
   out.leftHits = 0;
   out.rightHits = 0;

@@ -27,6 +27,7 @@ struct RayDepth {
 struct StereoFrame {
   std::int64_t frameIndex = 0;
   std::int64_t timestampNs = 0;
+  std::int64_t rgbTimestampNs = 0;  ///< The set's colour image's exposure (FrameSet), 0: none.
   std::int64_t encoderCounts = 0;
   bool leftFound = false;   ///< The left image has a ring (otherwise the ring is invalid).
   bool rightFound = false;  ///< The right image has a ring (otherwise no stereo depth).
