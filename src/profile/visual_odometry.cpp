@@ -90,6 +90,7 @@ VisualOdometry::VisualOdometry(const geometry::Rig& rig, const VisualOdometryOpt
   }
   eigen_.create(height, width, CV_32FC1);
   grayScratch_.create(height, width, CV_8UC1);
+  smallBgr_.create(height, width, CV_8UC3);
   integral_.assign(static_cast<std::size_t>((width + 1) * (height + 1)), 0);
   const auto cells = static_cast<std::size_t>(options_.gridColumns * options_.gridRows);
   fromPx_.reserve(cells);
@@ -106,22 +107,11 @@ void VisualOdometry::reset() {
   motion_ = VisualMotion{};
 }
 
-void VisualOdometry::toGray(const cv::Mat& bgr, cv::Mat& gray) const {
-  // Box average of downscale x downscale pixels of (B + 2G + R) / 4: the downscale and the grey
-  // conversion in one pass, into the buffer allocated at construction.
-  const int scale = options_.downscale;
-  const int divisor = 4 * scale * scale;
-  for (int y = 0; y < gray.rows; ++y) {
-    auto* out = gray.ptr<std::uint8_t>(y);
-    for (int x = 0; x < gray.cols; ++x) {
-      int sum = 0;
-      for (int dy = 0; dy < scale; ++dy) {
-        const std::uint8_t* in = bgr.ptr<std::uint8_t>(y * scale + dy) + 3 * x * scale;
-        for (int dx = 0; dx < scale; ++dx, in += 3) sum += in[0] + 2 * in[1] + in[2];
-      }
-      out[x] = static_cast<std::uint8_t>((sum + divisor / 2) / divisor);
-    }
-  }
+void VisualOdometry::toGray(const cv::Mat& bgr, cv::Mat& gray) {
+  // Box-average downscale, then grey: OpenCV's vectorised paths, into buffers allocated at
+  // construction (a scalar loop over the full image cost twice as much as all the rest).
+  cv::resize(bgr, smallBgr_, gray.size(), 0.0, 0.0, cv::INTER_AREA);
+  cv::cvtColor(smallBgr_, gray, cv::COLOR_BGR2GRAY);
 }
 
 void VisualOdometry::flattenLighting(const cv::Mat& gray, cv::Mat& flat) {

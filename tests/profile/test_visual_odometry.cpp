@@ -30,6 +30,7 @@ struct PairErrors {
   std::vector<double> alongAxisErrorMm;
   std::vector<double> translationErrorMm;  // |measured - true| of the 3D step
   std::vector<double> directionErrorDeg;   // angle between measured and true step
+  double travelDirectionErrorDeg = 0.0;    // of the steps' sum: the travel over the stretch
   int invalid = 0;
 };
 
@@ -52,6 +53,8 @@ PairErrors trackAgainstTruth(sim::ScenarioParams params, int first, int pairs, i
   sim::Simulator simulator(params);
   profile::VisualOdometry odometry(simulator.rig(), profile::VisualOdometryOptions{});
   PairErrors errors;
+  Eigen::Vector3d measuredTravel = Eigen::Vector3d::Zero();
+  Eigen::Vector3d trueTravel = Eigen::Vector3d::Zero();
   FrameSet frame;
   for (int k = 0; k <= pairs; ++k) {
     const std::int64_t index = first + static_cast<std::int64_t>(k) * step;
@@ -76,12 +79,18 @@ PairErrors trackAgainstTruth(sim::ScenarioParams params, int first, int pairs, i
         trueWall(before.pipeFromRigAtRgb, params.pipe.nominalDiameterMm).axis;
     errors.alongAxisErrorMm.push_back(motion.alongAxisMm - trueStep.dot(axis));
     errors.translationErrorMm.push_back((motion.translationMm - trueStep).norm());
+    // The rig turns by hundredths of a degree between images: the steps add up in one frame.
+    measuredTravel += motion.translationMm;
+    trueTravel += trueStep;
     if (trueStep.norm() > 1.0) {
       const double cosine =
           std::clamp(motion.translationMm.normalized().dot(trueStep.normalized()), -1.0, 1.0);
       errors.directionErrorDeg.push_back(std::acos(cosine) * 180.0 / 3.141592653589793);
     }
   }
+  const double cosine =
+      std::clamp(measuredTravel.normalized().dot(trueTravel.normalized()), -1.0, 1.0);
+  errors.travelDirectionErrorDeg = std::acos(cosine) * 180.0 / 3.141592653589793;
   return errors;
 }
 
@@ -108,7 +117,7 @@ TEST_CASE("A ray from inside the wall meets it at the cylinder's radius",
 }
 
 TEST_CASE("Visual odometry measures the rig's travel between colour frames to a few hundredths "
-          "of a millimetre",
+          "of a millimetre, and its direction",
           "[visual_odometry]") {
   // Two seeds (texture, vibration, noise), two speeds and side-slip up to 2 degrees: the wall's
   // texture alone, the depths from the true wall.
@@ -129,11 +138,15 @@ TEST_CASE("Visual odometry measures the rig's travel between colour frames to a 
                  << ", along-axis error median " << median(errors.alongAxisErrorMm)
                  << " mm, max " << maxAbs(errors.alongAxisErrorMm) << " mm; 3D step error max "
                  << maxAbs(errors.translationErrorMm) << " mm; direction error median "
-                 << median(errors.directionErrorDeg) << " deg");
+                 << median(errors.directionErrorDeg) << " deg, of the travel "
+                 << errors.travelDirectionErrorDeg << " deg");
     CHECK(errors.invalid == 0);
     CHECK(maxAbs(errors.alongAxisErrorMm) < 0.05);
     CHECK(maxAbs(errors.translationErrorMm) < 0.2);
-    CHECK(median(errors.directionErrorDeg) < 1.0);
+    // A single 2-3 mm step's direction is noisy (0.05 mm across it is a degree); the travel
+    // over 12 steps (the side-slip to within a fraction of its 2 degrees) is not.
+    CHECK(median(errors.directionErrorDeg) < 3.0);
+    CHECK(errors.travelDirectionErrorDeg < 0.5);
   }
 }
 

@@ -48,7 +48,8 @@ struct VisualOdometryOptions {
   int gridColumns = 16;      ///< Candidate points: the best corner of each grid cell,
   int gridRows = 9;          ///< gridColumns x gridRows cells over the image.
   int pyramidLevels = 3;     ///< Lucas-Kanade pyramid levels above the tracked image.
-  int lkWindowPx = 15;       ///< Lucas-Kanade window (tracked image pixels), odd.
+  int lkWindowPx = 11;       ///< Lucas-Kanade window (tracked image pixels), odd (above ~13
+                             ///< OpenCV's scratch no longer fits its stack buffers).
   double maxWallDepthMm = 700.0;  ///< Farther wall (small in the image, dim lamp) not used.
   double minWallDepthMm = 40.0;   ///< Nearer points (the rig's own shadow, blur) not used.
   int minInliers = 12;            ///< Fewer consistent points: the motion is invalid.
@@ -81,7 +82,7 @@ class VisualOdometry {
     Eigen::Vector3d pointInRigMm;  // on the wall, rig frame at the previous exposure
     Eigen::Vector2d rayTo;         // undistorted normalised ray in the colour camera, now
   };
-  void toGray(const cv::Mat& bgr, cv::Mat& gray) const;
+  void toGray(const cv::Mat& bgr, cv::Mat& gray);
   void flattenLighting(const cv::Mat& gray, cv::Mat& flat);
   void detectCandidates(const cv::Mat& gray);
   Eigen::Vector2d fullSizePixel(const cv::Point2f& tracked) const;
@@ -93,6 +94,7 @@ class VisualOdometry {
   geometry::CameraModel camera_;
   geometry::RigidTransform rgbFromLeft_;
   VisualOdometryOptions options_;
+  cv::Mat smallBgr_;                  // this image, tracked size, colour
   cv::Mat grayScratch_;               // this image, tracked size, before flattenLighting
   std::vector<std::int32_t> integral_;  // its integral image
   cv::Mat gray_[2];                   // tracked-size flattened images, previous / current
