@@ -107,7 +107,9 @@ hardware::EncoderReaderOptions encoderOptions(const config::EncoderConfig& encod
   options.lineA = encoder.lineA;
   options.lineB = encoder.lineB;
   options.reverse = encoder.reverse;
-  options.nameSetting = [](const std::string&) { return std::string("[encoder] line_a, line_b"); };
+  options.nameSetting = [](const std::string& setting) {
+    return "[encoder] " + (setting == "lines" ? std::string("line_a, line_b") : setting);
+  };
   return options;
 }
 
@@ -119,7 +121,7 @@ hardware::ButtonOptions buttonOptions(const config::ButtonConfig& button) {
   options.debounceMs = button.debounceMs;
   options.longPressMs = button.longPressMs;
   options.unit = button.unit;
-  options.nameSetting = [](const std::string&) { return std::string("[button] chip, line"); };
+  options.nameSetting = [](const std::string& setting) { return "[button] " + setting; };
   return options;
 }
 

@@ -22,16 +22,20 @@ ButtonService::ButtonService(GpioChipOpener& opener, UnitControl& units, ButtonO
       debouncer_(options_.debounceMs, options_.longPressMs),
       events_(kEventBatch) {}
 
+std::string ButtonService::settingName(const std::string& setting) const {
+  return options_.nameSetting ? options_.nameSetting(setting) : "button setting " + setting;
+}
+
 bool ButtonService::open(std::string& error) {
   line_.reset();
   chip_ = opener_.open(options_.chip, error);
-  if (!chip_) return false;
+  if (!chip_) {
+    error += " (" + settingName("chip") + ")";
+    return false;
+  }
   line_ = chip_->requestBothEdges({options_.line}, "pipescan-button", options_.activeLow, error);
   if (!line_) {
-    error +=
-        " (" +
-        (options_.nameSetting ? options_.nameSetting("chip, line") : "button setting chip, line") +
-        ")";
+    error += " (" + settingName("chip, line") + ")";
     return false;
   }
   if (!line_->levels(levels_) || levels_.size() != 1) {

@@ -52,18 +52,21 @@ void EncoderReader::fault(const std::string& why) {
   }
 }
 
+std::string EncoderReader::settingName(const std::string& setting) const {
+  return options_.nameSetting ? options_.nameSetting(setting) : "encoder setting " + setting;
+}
+
 bool EncoderReader::open() {
   std::string error;
   chip_ = opener_.open(options_.chip, error);
   if (!chip_) {
-    fault(error);
+    fault(error + " (" + settingName("chip") + ")");
     return false;
   }
   lines_ =
       chip_->requestBothEdges({options_.lineA, options_.lineB}, options_.consumer, false, error);
   if (!lines_) {
-    fault(error + " (" +
-          (options_.nameSetting ? options_.nameSetting("lines") : "encoder setting lines") + ")");
+    fault(error + " (" + settingName("lines") + ")");
     return false;
   }
   if (!lines_->levels(levels_) || levels_.size() != 2) {

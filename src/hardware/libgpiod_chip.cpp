@@ -148,10 +148,10 @@ std::unique_ptr<GpioChip> LibgpiodChipOpener::open(const std::string& chip, std:
   gpiod_chip* handle = gpiod_chip_open_lookup(chip.c_str());
   if (handle == nullptr) {
     const int code = errno;
-    error = "cannot open GPIO chip '" + chip + "': " + errnoName(code) +
-            (code == EACCES || code == EPERM
-                 ? " - run the service in group 'gpio' or fix the udev rule"
-                 : " - check [encoder]/[button] chip against `pipescan devices`");
+    error =
+        "cannot open GPIO chip '" + chip + "': " + errnoName(code) +
+        (code == EACCES || code == EPERM ? " - run the service in group 'gpio' or fix the udev rule"
+                                         : " - check the chip name against `pipescan devices`");
     return nullptr;
   }
   return std::make_unique<LibgpiodChip>(handle);

@@ -65,6 +65,7 @@ class ButtonService {
  private:
   void act(const ButtonEvent& event);
   void fault(const std::string& why);
+  std::string settingName(const std::string& setting) const;
 
   GpioChipOpener& opener_;
   UnitControl& units_;

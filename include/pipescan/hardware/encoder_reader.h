@@ -72,6 +72,7 @@ class EncoderReader final : public EncoderSource {
  private:
   void run();
   void fault(const std::string& why);
+  std::string settingName(const std::string& setting) const;
 
   GpioChipOpener& opener_;
   EncoderReaderOptions options_;
