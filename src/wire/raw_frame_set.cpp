@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "pipescan/wire/wire_error.h"
+#include "pipescan/wire/wire_limits.h"
 #include "wire/envelope.h"
 #include "wire/pipescan.pb.h"
 
@@ -36,6 +37,13 @@ cv::Mat imageFrom(const std::string& bytes, std::uint32_t width, std::uint32_t h
   return image;
 }
 
+// |rgb - frame| <= kMaxRgbTimestampOffsetNs, without overflowing on hostile values.
+bool rgbTimeInRange(std::int64_t rgbNs, std::int64_t frameNs) {
+  const long double offset = static_cast<long double>(rgbNs) - static_cast<long double>(frameNs);
+  return offset >= -static_cast<long double>(kMaxRgbTimestampOffsetNs) &&
+         offset <= static_cast<long double>(kMaxRgbTimestampOffsetNs);
+}
+
 }  // namespace
 
 RawFrameEncoder::RawFrameEncoder() : message_(std::make_unique<RawFrameSet>()) {}
@@ -55,6 +63,16 @@ const std::string& RawFrameEncoder::encode(const FrameSet& frame, std::uint64_t 
   message.set_rgb_width(static_cast<std::uint32_t>(frame.rgb.cols));
   message.set_rgb_height(static_cast<std::uint32_t>(frame.rgb.rows));
   assignPixels(frame.rgb, *message.mutable_rgb());
+  // 0: the colour exposure is the frame set's own (or there is no colour image).
+  const bool ownRgbTime = !frame.rgb.empty() && frame.rgbTimestampNs != 0 &&
+                          frame.rgbTimestampNs != frame.timestampNs;
+  if (ownRgbTime && !rgbTimeInRange(frame.rgbTimestampNs, frame.timestampNs)) {
+    throw WireError("raw frame set " + std::to_string(frame.index) + ": the colour image's time " +
+                    std::to_string(frame.rgbTimestampNs) + " ns is more than 10 s from the frame "
+                    "set's " + std::to_string(frame.timestampNs) +
+                    " ns (docs/wire.md \"Limits\"; a colour camera on a broken clock?)");
+  }
+  message.set_rgb_timestamp_ns(ownRgbTime ? frame.rgbTimestampNs : 0);
   message.SerializeToString(&payload_);
   return payload_;
 }
@@ -67,6 +85,14 @@ void decodeRawFrameSet(std::string_view payload, FrameSet& frame, std::uint64_t&
   frame.index = message.frame_index();
   frame.timestampNs = message.timestamp_ns();
   frame.encoderCounts = message.encoder_counts();
+  const std::int64_t rgbNs = message.rgb_timestamp_ns();
+  if (rgbNs != 0 && !rgbTimeInRange(rgbNs, frame.timestampNs)) {
+    throw WireError("raw frame set " + std::to_string(frame.index) + ": rgb_timestamp_ns " +
+                    std::to_string(rgbNs) + " is more than 10 s from timestamp_ns " +
+                    std::to_string(frame.timestampNs) +
+                    " (docs/wire.md \"Limits\"; the sender does not follow it)");
+  }
+  frame.rgbTimestampNs = rgbNs != 0 ? rgbNs : frame.timestampNs;
   frame.left = imageFrom(message.left(), message.ir_width(), message.ir_height(), CV_8UC1, "left");
   frame.right =
       imageFrom(message.right(), message.ir_width(), message.ir_height(), CV_8UC1, "right");

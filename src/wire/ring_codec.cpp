@@ -84,6 +84,66 @@ void validatePoints(const RingScan& message) {
   }
 }
 
+// The 1.4 reason runs and shares (docs/wire.md "Limits"): every run names a known reason and
+// at least one slot, the runs cover exactly ray_count slots, the listed slots are exactly the
+// measured ones; the shares are percentages summing to 100.
+void validateWallReasons(const RingScan& message) {
+  const int runs = message.reason_runs_size();
+  if (runs > 0) {
+    std::uint64_t slot = 0;
+    int listed = 0;  // the next ray_index entry to meet
+    for (int r = 0; r < runs; ++r) {
+      const std::uint32_t entry = message.reason_runs(r);
+      const std::uint32_t reason = entry & ((1u << kReasonRunShift) - 1u);
+      const std::uint32_t length = entry >> kReasonRunShift;
+      if (reason >= profile::kWallReasonCount || length == 0) {
+        fail(message, "reason_runs[" + std::to_string(r) + "] = " + std::to_string(entry) +
+                          " has reason " + std::to_string(reason) + " and length " +
+                          std::to_string(length) + " (reasons 0.." +
+                          std::to_string(profile::kWallReasonCount - 1) + ", length >= 1)");
+      }
+      if (slot + length > message.ray_count()) break;  // reported below
+      for (std::uint64_t end = slot + length; slot < end; ++slot) {
+        const bool isListed =
+            listed < message.ray_index_size() && message.ray_index(listed) == slot;
+        if (isListed) ++listed;
+        if (isListed != (reason == 0)) {
+          fail(message, "slot " + std::to_string(slot) + " has reason " +
+                            std::to_string(reason) + " in reason_runs but is " +
+                            (isListed ? "" : "not ") +
+                            "listed in ray_index (a slot has a point exactly when its reason "
+                            "is 0, measured)");
+        }
+      }
+    }
+    std::uint64_t total = 0;
+    for (int r = 0; r < runs; ++r) total += message.reason_runs(r) >> kReasonRunShift;
+    if (total != message.ray_count()) {
+      fail(message, "reason_runs cover " + std::to_string(total) + " slots, not ray_count " +
+                        std::to_string(message.ray_count()));
+    }
+  }
+  const int shares = message.wall_share_pct_size();
+  if (shares == 0) return;
+  if (static_cast<std::size_t>(shares) < profile::kWallReasonCount) {
+    fail(message, "wall_share_pct has " + std::to_string(shares) + " entries, fewer than the " +
+                      std::to_string(profile::kWallReasonCount) + " reasons of version 1.4");
+  }
+  double sum = 0.0;
+  for (int k = 0; k < shares; ++k) {
+    const double share = static_cast<double>(message.wall_share_pct(k));
+    if (!kPercentRange.contains(share)) {
+      fail(message, "wall_share_pct[" + std::to_string(k) + "] = " + std::to_string(share) +
+                        " is not a percentage in [0, 100]");
+    }
+    sum += share;
+  }
+  if (!(std::abs(sum - 100.0) <= kWallShareSumTolerancePct)) {
+    fail(message, "wall_share_pct sums to " + std::to_string(sum) + ", not 100 (within " +
+                      std::to_string(kWallShareSumTolerancePct) + ")");
+  }
+}
+
 using detail::checkRange;
 using detail::kFiniteRange;
 using detail::OutOfRange;
@@ -197,6 +257,50 @@ std::optional<std::string> ringProblem(const profile::RingScan& ring, const Ring
   return std::nullopt;
 }
 
+// The reason of `ring`'s slot as sent: measured exactly when the point is sent; a point not
+// sent but without a reason of its own (withheld by the limits) is an outlier.
+template <typename Sent>
+std::uint32_t sentReason(const profile::RingPoint& point, const Sent& sent) {
+  if (sent(point)) return 0;
+  const auto reason = static_cast<std::uint32_t>(point.reason);
+  return reason == 0 || reason >= profile::kWallReasonCount
+             ? static_cast<std::uint32_t>(profile::WallReason::Outlier)
+             : reason;
+}
+
+// reason_runs and wall_share_pct (since 1.4) from the slots as sent. Allocation-free once the
+// repeated fields have grown (Resize keeps their capacity).
+template <typename Sent>
+void encodeWallReasons(const profile::RingScan& ring, const Sent& sent, RingScan& message) {
+  int runs = 0;
+  std::uint32_t previous = kAlphaOpaque;  // no reason
+  for (const profile::RingPoint& point : ring.points) {
+    const std::uint32_t reason = sentReason(point, sent);
+    if (reason != previous) ++runs;
+    previous = reason;
+  }
+  message.mutable_reason_runs()->Resize(runs, 0u);
+  const int shareCount = ring.points.empty() ? 0 : static_cast<int>(profile::kWallReasonCount);
+  message.mutable_wall_share_pct()->Resize(shareCount, 0.0f);
+  if (ring.points.empty()) return;
+  std::uint32_t* run = message.mutable_reason_runs()->mutable_data() - 1;
+  std::uint32_t counts[profile::kWallReasonCount] = {};
+  previous = kAlphaOpaque;
+  for (const profile::RingPoint& point : ring.points) {
+    const std::uint32_t reason = sentReason(point, sent);
+    ++counts[reason];
+    if (reason != previous) *++run = reason;
+    *run += 1u << kReasonRunShift;
+    previous = reason;
+  }
+  // As profile::tallyWallShares computes them: the same bits for the same reasons.
+  const double slots = static_cast<double>(ring.points.size());
+  float* shares = message.mutable_wall_share_pct()->mutable_data();
+  for (std::size_t k = 0; k < profile::kWallReasonCount; ++k) {
+    shares[k] = static_cast<float>(100.0 * counts[k] / slots);
+  }
+}
+
 // What the encoder sends for an invalid ring's fields 8-17: they mean nothing, but must be
 // numbers.
 double finiteOrZero(double value) {
@@ -308,6 +412,8 @@ const std::string& RingEncoder::encode(const profile::RingScan& ring, const Ring
     ++j;
   }
 
+  encodeWallReasons(ring, sent, message);
+
   payload_.clear();  // Keeps its capacity: SerializeToString then appends without allocating.
   if (!message.SerializeToString(&payload_)) {
     throw WireError("ring scan of frame " + std::to_string(ring.frameIndex) +
@@ -324,6 +430,7 @@ void RingDecoder::decode(std::string_view payload, profile::RingScan& ring, Ring
   detail::parseOrThrow(payload, message, "ring scan");
   detail::checkVersion(message.has_version(), message.version(), "ring scan");
   validatePoints(message);
+  validateWallReasons(message);
 
   meta.sequence = message.sequence();
   meta.publishTimeNs = message.publish_time_ns();
@@ -357,11 +464,32 @@ void RingDecoder::decode(std::string_view payload, profile::RingScan& ring, Ring
   }
 
   ring.points.assign(message.ray_count(), profile::RingPoint{});
+  // Reasons from the runs (validated above); without them (before 1.4) a slot without a point
+  // is "not known", decoded as an outlier.
+  if (message.reason_runs_size() > 0) {
+    std::size_t slot = 0;
+    for (const std::uint32_t entry : message.reason_runs()) {
+      const auto reason =
+          static_cast<profile::WallReason>(entry & ((1u << kReasonRunShift) - 1u));
+      for (std::uint32_t k = 0; k < entry >> kReasonRunShift; ++k) {
+        ring.points[slot++].reason = reason;
+      }
+    }
+  } else {
+    for (profile::RingPoint& point : ring.points) point.reason = profile::WallReason::Outlier;
+  }
+  ring.wallSharePct.fill(0.0f);
+  for (std::size_t k = 0; k < profile::kWallReasonCount &&
+                          k < static_cast<std::size_t>(message.wall_share_pct_size());
+       ++k) {
+    ring.wallSharePct[k] = message.wall_share_pct(static_cast<int>(k));
+  }
   const bool hasColourArray = message.colour_size() != 0;
   const std::string& methods = message.method();
   for (int i = 0; i < message.ray_index_size(); ++i) {
     profile::RingPoint& point = ring.points[message.ray_index(i)];
     point.valid = true;
+    point.reason = profile::WallReason::Measured;
     point.positionMm = {message.x_mm(i), message.y_mm(i), message.z_mm(i)};
     point.clockDeg = message.clock_deg(i);
     point.radiusMm = message.radius_mm(i);

@@ -254,6 +254,24 @@ TEST_CASE("a raw frame set round-trips pixel for pixel, and a short image is ref
   CHECK(cv::norm(decoded.right, frame.right, cv::NORM_INF) == 0.0);
   CHECK(cv::norm(decoded.rgb, frame.rgb, cv::NORM_INF) == 0.0);
 
+  // The colour camera's own exposure time comes back; one equal to the frame set's is sent as 0.
+  CHECK(decoded.rgbTimestampNs == frame.timestampNs);
+  frame.rgbTimestampNs = frame.timestampNs - 16'000'000;
+  pipescan::wire::decodeRawFrameSet(encoder.encode(frame, 99), decoded, session);
+  CHECK(decoded.rgbTimestampNs == frame.rgbTimestampNs);
+  {
+    pipescan::wire::RawFrameSet sent;
+    REQUIRE(sent.ParseFromString(encoder.encode(frame, 99)));
+    CHECK(sent.rgb_timestamp_ns() == frame.rgbTimestampNs);
+    sent.set_rgb_timestamp_ns(frame.timestampNs + 11'000'000'000);  // 11 s: not this set's
+    CHECK_THROWS_WITH(
+        pipescan::wire::decodeRawFrameSet(sent.SerializeAsString(), decoded, session),
+        Catch::Contains("rgb_timestamp_ns"));
+  }
+  frame.rgbTimestampNs = frame.timestampNs + 20'000'000'000;
+  CHECK_THROWS_WITH(encoder.encode(frame, 99), Catch::Contains("more than 10 s"));
+  frame.rgbTimestampNs = 0;
+
   // No colour image: none comes back.
   frame.rgb.release();
   pipescan::wire::decodeRawFrameSet(encoder.encode(frame, 1), decoded, session);

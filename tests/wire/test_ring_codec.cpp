@@ -7,6 +7,7 @@
 #include "allocation_counter.h"
 #include "pipescan/wire/protocol.h"
 #include "pipescan/wire/ring_codec.h"
+#include "pipescan/wire/wire_limits.h"
 #include "pipescan/wire/wire_error.h"
 #include "wire/pipescan.pb.h"
 #include "wire_test_data.h"
@@ -228,6 +229,39 @@ TEST_CASE("inconsistent rings are refused with the reason") {
     message.set_ray_count(wire::kMaxRayCount + 1);
     refuses("ray_count 12001 is above the limit of 12000 rays");
   }
+  SECTION("a reason run with an unknown reason") {
+    message.set_reason_runs(0, (message.reason_runs(0) & ~0xFu) | 0xAu);
+    refuses("has reason 10");
+  }
+  SECTION("a reason run of no slot") {
+    message.add_reason_runs(1u);
+    refuses("length 0");
+  }
+  SECTION("reason runs that do not cover ray_count") {
+    const int last = message.reason_runs_size() - 1;
+    message.set_reason_runs(last, message.reason_runs(last) + (1u << wire::kReasonRunShift));
+    refuses("reason_runs cover 1001 slots, not ray_count 1000");
+  }
+  SECTION("a listed slot whose reason says it has no point") {
+    // The first run is of the first slot; make it (and only it) "water".
+    message.clear_reason_runs();
+    message.add_reason_runs((1u << wire::kReasonRunShift) |
+                            (message.ray_index(0) == 0 ? 5u : 0u));
+    message.add_reason_runs((999u << wire::kReasonRunShift) | 0u);
+    refuses("slot ");
+  }
+  SECTION("a wall share that is not a percentage") {
+    message.set_wall_share_pct(2, -1.0f);
+    refuses("wall_share_pct[2] = -1");
+  }
+  SECTION("wall shares that do not sum to 100") {
+    message.set_wall_share_pct(0, message.wall_share_pct(0) - 2.0f);
+    refuses("wall_share_pct sums to");
+  }
+  SECTION("fewer wall shares than reasons") {
+    message.mutable_wall_share_pct()->RemoveLast();
+    refuses("wall_share_pct has 9 entries");
+  }
   SECTION("points but ray_count 0") {
     message.set_ray_count(0);
     refuses("ray_count is 0 but");
@@ -238,6 +272,33 @@ TEST_CASE("inconsistent rings are refused with the reason") {
     const std::string truncated = message.SerializeAsString().substr(0, 100);
     CHECK_THROWS_AS(decode(truncated), wire::WireError);
   }
+}
+
+TEST_CASE("every slot's missing-wall reason and the ring's shares go through the wire, in runs") {
+  const RingScan ring = syntheticRing({.rayCount = 3000, .invalidShare = 0.3, .seed = 8});
+  const wire::RingScan message = messageOf(ring);
+  // Runs: far fewer entries than slots (the synthetic reasons change every 7 slots at most).
+  CHECK(message.reason_runs_size() < 3000 / 2);
+  REQUIRE(message.wall_share_pct_size() == static_cast<int>(pipescan::profile::kWallReasonCount));
+  double sum = 0.0;
+  for (const float share : message.wall_share_pct()) sum += static_cast<double>(share);
+  CHECK(sum == Approx(100.0).margin(1e-3));
+  CHECK(message.wall_share_pct(0) == Approx(ring.coveragePct).margin(2.0));
+  RingScan decoded;
+  wire::RingMeta meta;
+  wire::decodeRing(message.SerializeAsString(), decoded, meta);
+  CHECK(wire::test::ringDifference(ring, decoded).empty());
+
+  // A sender before 1.4: no reasons, no shares; slots without points are "not known".
+  wire::RingScan old = message;
+  old.clear_reason_runs();
+  old.clear_wall_share_pct();
+  wire::decodeRing(old.SerializeAsString(), decoded, meta);
+  for (const auto& point : decoded.points) {
+    CHECK(point.reason == (point.valid ? pipescan::profile::WallReason::Measured
+                                       : pipescan::profile::WallReason::Outlier));
+  }
+  CHECK(decoded.wallSharePct[0] == 0.0f);
 }
 
 TEST_CASE("the encoder refuses more rays than the wire allows") {

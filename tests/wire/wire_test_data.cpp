@@ -57,7 +57,12 @@ profile::RingScan syntheticRing(const SyntheticRingOptions& options) {
 
   ring.points.resize(static_cast<std::size_t>(options.rayCount));
   for (std::size_t i = 0; i < ring.points.size(); ++i) {
-    if (unit(random) < options.invalidShare) continue;
+    if (unit(random) < options.invalidShare) {
+      // Why the slot has no point: any reason but "measured", in runs like a real ring's.
+      ring.points[i].reason =
+          static_cast<profile::WallReason>(1 + (i / 7) % (profile::kWallReasonCount - 1));
+      continue;
+    }
     profile::RingPoint& point = ring.points[i];
     point.valid = true;
     point.positionMm = {millimetres(random), millimetres(random), millimetres(random)};
@@ -81,6 +86,7 @@ profile::RingScan syntheticRing(const SyntheticRingOptions& options) {
     point.deviationMm = -std::numeric_limits<float>::denorm_min();
     break;
   }
+  profile::tallyWallShares(ring);
   return ring;
 }
 
@@ -114,10 +120,25 @@ std::string ringDifference(const profile::RingScan& a, const profile::RingScan& 
   for (std::size_t i = 0; i < a.points.size(); ++i) {
     const profile::RingPoint& pointA = a.points[i];
     const profile::RingPoint& pointB = b.points[i];
-    // The wire carries no data for invalid slots: they must come back as RingPoint{}.
+    // The wire carries no data for invalid slots: they must come back as RingPoint{}, with
+    // their reason (a slot not valid without one is an outlier).
     const bool same =
         pointA.valid ? samePoint(pointA, pointB) : samePoint(profile::RingPoint{}, pointB);
     if (!same) return "point " + std::to_string(i);
+    profile::WallReason expected = pointA.valid ? profile::WallReason::Measured : pointA.reason;
+    if (!pointA.valid && expected == profile::WallReason::Measured) {
+      expected = profile::WallReason::Outlier;
+    }
+    if (pointB.reason != expected) {
+      return "point " + std::to_string(i) + " reason " +
+             std::to_string(static_cast<int>(pointB.reason)) + " vs " +
+             std::to_string(static_cast<int>(expected));
+    }
+  }
+  for (std::size_t k = 0; k < profile::kWallReasonCount; ++k) {
+    if (std::abs(a.wallSharePct[k] - b.wallSharePct[k]) > 1e-4f) {
+      return "wallSharePct[" + std::to_string(k) + "]";
+    }
   }
   return {};
 }

@@ -111,9 +111,10 @@ inline void tallyWallShares(RingScan& ring) {
     const auto index = static_cast<std::size_t>(point.reason);
     ++counts[index < kWallReasonCount ? index : static_cast<std::size_t>(WallReason::Outlier)];
   }
-  const float perSlot = ring.points.empty() ? 0.0f : 100.0f / static_cast<float>(ring.points.size());
+  // In double, so that a whole ring is exactly 100 and the shares sum to 100 within rounding.
+  const double slots = static_cast<double>(ring.points.size());
   for (std::size_t k = 0; k < kWallReasonCount; ++k) {
-    ring.wallSharePct[k] = static_cast<float>(counts[k]) * perSlot;
+    ring.wallSharePct[k] = slots > 0.0 ? static_cast<float>(100.0 * counts[k] / slots) : 0.0f;
   }
 }
 

@@ -10,8 +10,10 @@ namespace pipescan::wire {
 /// rejects another major version and accepts any minor version of its own major (it ignores
 /// fields it does not know). Compatible additions raise the minor, anything else the major.
 inline constexpr std::uint32_t kVersionMajor = 1;
-/// 1.1: Status.nominal_diameter_mm; 1.2: RawFrameSet; 1.3: BackfillRequest and BackfillResponse.
-inline constexpr std::uint32_t kVersionMinor = 3;
+/// 1.1: Status.nominal_diameter_mm; 1.2: RawFrameSet; 1.3: BackfillRequest and BackfillResponse;
+/// 1.4: RingScan.reason_runs and wall_share_pct (and encoder_distance_mm, slipping),
+/// RawFrameSet.rgb_timestamp_ns.
+inline constexpr std::uint32_t kVersionMinor = 4;
 
 /// ZeroMQ PUB topics, the first frame of each multipart [topic][payload] message and the MCAP
 /// channel topics. ZeroMQ subscriptions match by prefix, so no topic is a prefix of another

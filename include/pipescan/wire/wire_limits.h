@@ -83,4 +83,13 @@ inline constexpr std::size_t kMaxTextBytes = 8192;
 /// A MARK label: at most kMaxLabelLength (64) characters, so at most 256 bytes of UTF-8.
 inline constexpr std::size_t kMaxLabelBytes = 4 * kMaxLabelLength;
 
+/// RingScan.wall_share_pct (since 1.4): each share a percentage; the shares sum to 100 within
+/// this (float rounding of up to 12000 slots is far below it).
+inline constexpr double kWallShareSumTolerancePct = 0.5;
+/// RingScan.reason_runs (since 1.4): (run_length << kReasonRunShift) | reason.
+inline constexpr std::uint32_t kReasonRunShift = 4;
+/// RawFrameSet.rgb_timestamp_ns (since 1.4), when not 0: within this of timestamp_ns, ns (a
+/// colour frame older than that is not the frame set's).
+inline constexpr std::int64_t kMaxRgbTimestampOffsetNs = 10'000'000'000;
+
 }  // namespace pipescan::wire
