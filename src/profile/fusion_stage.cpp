@@ -22,7 +22,8 @@ FusionStage::FusionStage(const geometry::Rig& rig,
       fitter_(options.section.maxFitPoints, options.section),
       axisEstimator_(options.axis),
       odometry_(rig.mmPerCount()),
-      colourizer_(rig) {
+      colourizer_(rig),
+      keptColour_(rig.rgb.heightPx, rig.rgb.widthPx, CV_8UC3) {
   agreementScratch_.reserve(static_cast<std::size_t>(options.rayCount));
 }
 
@@ -36,8 +37,54 @@ std::optional<geometry::Plane> FusionStage::laserPlane() const {
 void FusionStage::fuse(const StereoFrame& frame, const cv::Mat& colourBgr, RingScan& ring) {
   measure(frame, ring);
   // Also when measure() found no ring: colour() clears every point's colour then.
-  stats_.colouredPoints = static_cast<int>(colourizer_.colour(ring, colourBgr));
+  colourFromNearest(frame, colourBgr, ring);
   tallyWallShares(ring);
+}
+
+void FusionStage::colourFromNearest(const StereoFrame& frame, const cv::Mat& colourBgr,
+                                    RingScan& ring) {
+  // The odometry's speed between the last two sets (the encoder: what is known at this ring).
+  if (haveLastRing_ && frame.timestampNs > lastTimestampNs_) {
+    speedMmPerS_ = (ring.distanceMm - lastDistanceMm_) /
+                   (1e-9 * static_cast<double>(frame.timestampNs - lastTimestampNs_));
+  }
+  lastDistanceMm_ = ring.distanceMm;
+  lastTimestampNs_ = frame.timestampNs;
+  haveLastRing_ = true;
+
+  constexpr int kKeepAfterGapSets = 16;
+  const cv::Mat* source = nullptr;
+  std::int64_t sourceNs = 0;
+  if (colourizer_.accepts(colourBgr)) {
+    source = &colourBgr;
+    sourceNs = frame.rgbTimestampNs != 0 ? frame.rgbTimestampNs : frame.timestampNs;
+    setsSinceColourGap_ = std::min(setsSinceColourGap_ + 1, kKeepAfterGapSets);
+    // Kept only while sets without colour come (a camera at the IR rate costs no copy): the
+    // caller's image may be reused once this set is done.
+    haveKeptColour_ = setsSinceColourGap_ < kKeepAfterGapSets;
+    if (haveKeptColour_) {
+      colourBgr.copyTo(keptColour_);
+      keptColourNs_ = sourceNs;
+    }
+  } else {
+    setsSinceColourGap_ = 0;
+    const double ageMs = 1e-6 * static_cast<double>(std::abs(frame.timestampNs - keptColourNs_));
+    if (haveKeptColour_ && ageMs <= options_.maxColourAgeMs) {
+      source = &keptColour_;
+      sourceNs = keptColourNs_;
+    }
+  }
+  // Where the rig was at the colour exposure, in its frame at the ring: along its travel
+  // direction (measured, else its heading) at the odometry's speed.
+  Eigen::Vector3d shift = Eigen::Vector3d::Zero();
+  if (source && options_.compensateColourMotion) {
+    const Eigen::Vector2d& slip = axisEstimator_.slip();
+    const Eigen::Vector3d travel = Eigen::Vector3d(slip.x(), slip.y(), 1.0).normalized();
+    shift = travel * (speedMmPerS_ * 1e-9 * static_cast<double>(sourceNs - frame.timestampNs));
+  }
+  static const cv::Mat kNoColour;
+  stats_.colouredPoints =
+      static_cast<int>(colourizer_.colour(ring, source ? *source : kNoColour, shift));
 }
 
 void FusionStage::measure(const StereoFrame& frame, RingScan& ring) {

@@ -61,16 +61,25 @@ bool RingColourizer::projectToColourImage(const Eigen::Vector3d& pointInRig,
   return true;
 }
 
+bool RingColourizer::accepts(const cv::Mat& bgr) const {
+  return !bgr.empty() && bgr.type() == CV_8UC3 && bgr.cols == camera_.widthPx &&
+         bgr.rows == camera_.heightPx && bgr.cols >= 2 && bgr.rows >= 2;
+}
+
 std::size_t RingColourizer::colour(RingScan& ring, const cv::Mat& bgr) const {
-  const bool usable = !bgr.empty() && bgr.type() == CV_8UC3 && bgr.cols == camera_.widthPx &&
-                      bgr.rows == camera_.heightPx && bgr.cols >= 2 && bgr.rows >= 2;
+  return colour(ring, bgr, Eigen::Vector3d::Zero());
+}
+
+std::size_t RingColourizer::colour(RingScan& ring, const cv::Mat& bgr,
+                                   const Eigen::Vector3d& rigShiftMm) const {
+  const bool usable = accepts(bgr);
   std::size_t coloured = 0;
   for (RingPoint& point : ring.points) {
     point.hasColour = false;
     point.red = point.green = point.blue = 0;
     if (!usable || !point.valid) continue;
     Eigen::Vector2d pixel;
-    if (!projectToColourImage(point.positionMm.cast<double>(), pixel)) continue;
+    if (!projectToColourImage(point.positionMm.cast<double>() - rigShiftMm, pixel)) continue;
     if (!camera_.contains(pixel)) continue;
     // Bilinear interpolation between the four pixel centres around `pixel`; at the last
     // row/column the cell to the left/above is used with weight 1 on the border pixel.

@@ -276,13 +276,89 @@ TEST_CASE("the scan core colours its ring from the frame's colour image, as the 
       REQUIRE(point.blue == expected.blue);
     }
   }
-  // A frame set without a colour image still gives a ring, and the colours the reused ring had
-  // from the previous frame are cleared.
+  // A frame set without a colour image is coloured from the previous set's (33 ms old)...
   simulator.render(3, frame);
+  frame.rgb.release();
+  core.process(frame, ring);
+  CHECK(ring.valid);
+  CHECK(core.lastStats().colouredPoints > 0);
+  // ... but not from one older than maxColourAgeMs: the reused ring's colours are cleared.
+  simulator.render(20, frame);
   frame.rgb.release();
   core.process(frame, ring);
   CHECK(ring.valid);
   CHECK(core.lastStats().colouredPoints == 0);
   CHECK(std::none_of(ring.points.begin(), ring.points.end(),
                      [](const auto& point) { return point.hasColour; }));
+}
+
+namespace {
+
+struct ColourDifference {
+  double freshSets = 0.0;  ///< Sets carrying their own colour image (exposed near the ring).
+  double keptSets = 0.0;   ///< Sets coloured from the previous set's image.
+};
+
+// Mean |colour difference| (levels, over the three channels) between the rings of
+// defects_300 with the colour camera at `rgbFps` on its own clock and the same run with a
+// colour frame at every set's instant, over the points coloured in both; every set processed
+// (as on the robot). The images' own noise differs between the runs: the fresh sets' figure
+// is that floor.
+ColourDifference colourErrorVsSynchronous(std::uint64_t seed, double rgbFps, double rgbOffsetMs,
+                                          bool compensate) {
+  pipescan::sim::ScenarioParams params = pipescan::sim::makeScenario("defects_300");
+  params.seed = seed;
+  pipescan::sim::ScenarioParams slow = params;
+  slow.timing.rgbFps = rgbFps;
+  slow.timing.rgbOffsetMs = rgbOffsetMs;
+  pipescan::sim::Simulator synchronous(params);
+  pipescan::sim::Simulator unsynchronised(slow);
+  pipescan::profile::ScanCoreOptions options;
+  options.rayCount = 1000;
+  pipescan::profile::ScanCore reference(synchronous.rig(), options);
+  options.compensateColourMotion = compensate;
+  pipescan::profile::ScanCore core(unsynchronised.rig(), options);
+  pipescan::FrameSet frame;
+  RingScan referenceRing;
+  RingScan ring;
+  double sum[2] = {0.0, 0.0};
+  long count[2] = {0, 0};
+  for (std::int64_t index = 0; index < 24; ++index) {
+    synchronous.render(index, frame);
+    reference.process(frame, referenceRing);
+    unsynchronised.render(index, frame);
+    const int kept = frame.rgb.empty() ? 1 : 0;
+    core.process(frame, ring);
+    for (std::size_t i = 0; i < ring.points.size(); ++i) {
+      const auto& a = ring.points[i];
+      const auto& b = referenceRing.points[i];
+      if (!a.hasColour || !b.hasColour) continue;
+      sum[kept] +=
+          (std::abs(a.red - b.red) + std::abs(a.green - b.green) + std::abs(a.blue - b.blue)) /
+          3.0;
+      ++count[kept];
+    }
+  }
+  REQUIRE(count[0] > 5000);
+  REQUIRE(count[1] > 5000);
+  return {sum[0] / static_cast<double>(count[0]), sum[1] / static_cast<double>(count[1])};
+}
+
+}  // namespace
+
+TEST_CASE("a slower unsynchronised colour camera colours every ring, moved by the rig's motion",
+          "[profile][colour]") {
+  // 15 fps against 30: every other set has no colour image and is coloured from the previous
+  // one, up to 33 ms + the offset away; the crawler moves ~1 mm in that time (~1.5 colour px).
+  for (const auto& [seed, offsetMs] : {std::pair<std::uint64_t, double>{1, 23.0}, {2, 10.0}}) {
+    const ColourDifference compensated = colourErrorVsSynchronous(seed, 15.0, offsetMs, true);
+    const ColourDifference uncompensated = colourErrorVsSynchronous(seed, 15.0, offsetMs, false);
+    INFO("seed " << seed << ", offset " << offsetMs << " ms, levels from the synchronous run: "
+                 << "fresh sets " << compensated.freshSets << " / " << uncompensated.freshSets
+                 << ", kept " << compensated.keptSets << " / " << uncompensated.keptSets
+                 << " (compensated / not)");
+    // Measured (seeds 1, 2): fresh 1.31 / 1.37, kept 1.41 / 1.47 compensated, 1.81 / 2.09 not.
+    CHECK(compensated.keptSets < 1.2 * compensated.freshSets);
+    CHECK(uncompensated.keptSets > 1.2 * compensated.freshSets);
+  }
 }

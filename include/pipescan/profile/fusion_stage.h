@@ -65,6 +65,9 @@ class FusionStage {
  private:
   // Everything but the colour: the plane, the points, the section, the axis and the pose.
   void measure(const StereoFrame& frame, RingScan& ring);
+  // Colours the ring from the nearest colour image in time (this set's, or the one kept from
+  // an earlier set when this set has none), its points moved by the rig's motion in between.
+  void colourFromNearest(const StereoFrame& frame, const cv::Mat& colourBgr, RingScan& ring);
 
   const geometry::Rig rig_;
   const ScanCoreOptions options_;
@@ -75,6 +78,17 @@ class FusionStage {
   Odometry odometry_;
   RingColourizer colourizer_;
   std::vector<float> agreementScratch_;  // one slot per ray, reserved once
+  // The last colour image, copied (into a buffer allocated once) while the colour camera is
+  // slower than the IR pair: the sets between its images are coloured from it.
+  cv::Mat keptColour_;
+  std::int64_t keptColourNs_ = 0;
+  bool haveKeptColour_ = false;
+  int setsSinceColourGap_ = 0;  // consecutive sets with a colour image (saturating)
+  // The rig's speed along its travel from the odometry of the last two rings, mm/s.
+  double speedMmPerS_ = 0.0;
+  double lastDistanceMm_ = 0.0;
+  std::int64_t lastTimestampNs_ = 0;
+  bool haveLastRing_ = false;
   FusionStats stats_;
 };
 

@@ -30,6 +30,13 @@ class RingColourizer {
   /// set, of the rig's colour image size. Returns the number of points coloured. An empty image,
   /// or one of another size or type, colours nothing (all points get hasColour = false).
   std::size_t colour(RingScan& ring, const cv::Mat& bgr) const;
+  /// The same from a colour image exposed while the rig stood `rigShiftMm` (rig frame at the
+  /// ring's time) from where it measured the ring: each point is moved by -rigShiftMm into
+  /// the rig frame of the colour exposure before it is projected (the rig's rotation in
+  /// between is neglected).
+  std::size_t colour(RingScan& ring, const cv::Mat& bgr, const Eigen::Vector3d& rigShiftMm) const;
+  /// True when `bgr` can colour rings: CV_8UC3 of the rig's colour image size.
+  bool accepts(const cv::Mat& bgr) const;
 
   /// Raw pixel of a rig-frame point in the colour image, or false when the point is behind the
   /// camera or outside the lens model's valid field. Does not check the image bounds.

@@ -38,6 +38,12 @@ struct ScanCoreOptions {
   LaserPlaneSource planeSource = LaserPlaneSource::Estimate;
   AxisSource axisSource = AxisSource::RingMotion;
   double rigPlaneOffsetSigmaMm = 0.05;  ///< Trust in a calibrated plane from rig.yaml.
+  /// Colour from a colour image exposed at another time than the ring (a slower, unsynchronised
+  /// colour camera): move the points by the rig's motion in between (odometry speed along the
+  /// travel direction). false: project them where they were measured.
+  bool compensateColourMotion = true;
+  double maxColourAgeMs = 150.0;  ///< An older colour image (kept from an earlier set) is not
+                                  ///< used: the ring gets no colour.
   double maxStereoSigmaMm = 3.0;        ///< Stereo depths less precise than this are not used.
   int rectificationGridPx = 2;
 };
