@@ -4,6 +4,12 @@
 
 namespace pipescan::profile {
 
+namespace {
+
+constexpr double kWaterDepthDecay = 0.99;
+
+}  // namespace
+
 DistanceFusion::DistanceFusion(const geometry::Rig& rig, const DistanceFusionOptions& options)
     : options_(options),
       encoder_(rig.mmPerCount()),
@@ -22,6 +28,9 @@ void DistanceFusion::update(const FrameSet& frame, RingScan& ring) {
     wall_.pointMm = ring.centerMm;
     wall_.axis = ring.axis.z() < 0.0 ? Eigen::Vector3d(-ring.axis) : ring.axis;
     wall_.radiusMm = 0.5 * ring.diameterMm;
+    // A ring that misses the water line now and then does not drain the pipe: the depth
+    // decays over ~100 rings unless measured again.
+    wall_.waterDepthMm = std::max(ring.waterDepthMm, kWaterDepthDecay * wall_.waterDepthMm);
   }
   if (!frame.rgb.empty()) {
     // The encoder at the colour exposure, between this frame set's time and the previous one's

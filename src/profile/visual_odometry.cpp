@@ -54,6 +54,8 @@ constexpr double kMadToSigma = 1.4826;
 constexpr int kFlattenRadiusPx = 8;
 constexpr float kFlattenFloorDn = 6.0f;
 constexpr float kFlattenGain = 400.0f;
+// Above the measured water line too: the meniscus, wet glints and a wavy surface.
+constexpr double kWaterMarginMm = 15.0;
 
 }  // namespace
 
@@ -182,10 +184,23 @@ void VisualOdometry::detectCandidates(const cv::Mat& gray) {
       const Eigen::Vector3d direction = leftFromRgb * Eigen::Vector3d(ray->x(), ray->y(), 1.0);
       const double depth = rayCylinderDepth(rgbOriginInRig, direction, previousWall_);
       if (depth < options_.minWallDepthMm || depth > options_.maxWallDepthMm) continue;
+      const Eigen::Vector3d onWall = rgbOriginInRig + depth * direction;
+      if (underWater(onWall)) continue;
       fromPx_.push_back(at);
-      fromRig_.push_back(rgbOriginInRig + depth * direction);
+      fromRig_.push_back(onWall);
     }
   }
+}
+
+bool VisualOdometry::underWater(const Eigen::Vector3d& onWallInRig) const {
+  // Measured through the surface the water would be 1.3x too far, and what is seen on it is the
+  // wall's mirror image, which moves the other way: 20 mm of water cost 18 % of the scale.
+  const WallCylinder& wall = previousWall_;
+  if (wall.waterDepthMm <= 0.0) return false;
+  const Eigen::Vector3d down =
+      (Eigen::Vector3d::UnitY() - wall.axis.y() * wall.axis).normalized();
+  const double belowAxisMm = (onWallInRig - wall.pointMm).dot(down);
+  return belowAxisMm > wall.radiusMm - wall.waterDepthMm - kWaterMarginMm;
 }
 
 Eigen::Vector2d VisualOdometry::fullSizePixel(const cv::Point2f& tracked) const {

@@ -107,3 +107,22 @@ TEST_CASE("Stops, a reversal and side-slip without wheel slip report no slip and
   CHECK(run.slippingRingsOutsideSlip == 0);
   CHECK(run.finalErrorMm == Approx(run.finalEncoderErrorMm).margin(1e-9));
 }
+
+TEST_CASE("Standing water, glare and a colour camera at half the IR rate on its own clock are "
+          "not slip",
+          "[distance_fusion]") {
+  // real_300: 20 mm of water (the colour camera sees its surface and the wall mirrored in it),
+  // glare, debris, colour at 15 fps 11 ms after the IR pair. Before the water line was masked
+  // the visual odometry read 18 % short here and called it slip.
+  sim::ScenarioParams params = sim::makeScenario("real_300");
+  params.seed = 2;
+  params.frameCount = 90;
+  const RunResult run = runDistance(params);
+  INFO("final error " << run.finalErrorMm << " mm (encoder " << run.finalEncoderErrorMm
+                      << "); visual steps " << run.visualSteps << ", invalid "
+                      << run.invalidVisualSteps);
+  CHECK(run.stretches.empty());
+  CHECK(run.slippingRingsOutsideSlip == 0);
+  CHECK(run.visualSteps >= 40);  // 45 colour images
+  CHECK(run.finalErrorMm == Approx(run.finalEncoderErrorMm).margin(1e-9));
+}

@@ -20,6 +20,10 @@ struct WallCylinder {
   Eigen::Vector3d pointMm = Eigen::Vector3d::Zero();  ///< A point on the axis, rig frame.
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();    ///< Unit axis direction (forward, +z).
   double radiusMm = 0.0;                              ///< 0: unknown (no motion is solved).
+  /// Standing water at the invert (RingScan::waterDepthMm), 0: none. The colour camera sees the
+  /// water's surface and the wall mirrored in it there, not the wall: no point below the water
+  /// line (with a margin) is tracked. "Down" is the rig's +y across the axis.
+  double waterDepthMm = 0.0;
 };
 
 /// The rig's motion relative to the wall between two consecutive colour exposures, from the
@@ -86,6 +90,7 @@ class VisualOdometry {
   void flattenLighting(const cv::Mat& gray, cv::Mat& flat);
   void detectCandidates(const cv::Mat& gray);
   Eigen::Vector2d fullSizePixel(const cv::Point2f& tracked) const;
+  bool underWater(const Eigen::Vector3d& onWallInRig) const;
   void collectTracks();
   void solveMotion();
   double squaredResidualPx(const Track& track, const Eigen::Matrix3d& rotation,
