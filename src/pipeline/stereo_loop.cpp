@@ -53,11 +53,14 @@ void StereoLoop::measure(std::uint32_t slot, std::int64_t framesSeen) {
   FrameSlot& frame = frames_[slot];
   stereo_.startFrame(frame.frame, planes_.forFrame(framesSeen), frame.stereo);
   if (workers_.helpers() > 0) {
-    // The right image is tracked by worker 0 while this thread tracks the left.
+    // The right image is tracked by worker 0 while this thread tracks the left. A worker that
+    // has not started its share when this thread is done with its own gets it taken over, so
+    // a late wake-up never makes the frame later than without workers.
+    const auto share = [this](const Job& job, int helper) { doShare(job, helper); };
     workers_.run({Job::Kind::TrackRight, slot},
-                 [&] { stereo_.trackLeft(frame.frame, frame.stereo); });
+                 [&] { stereo_.trackLeft(frame.frame, frame.stereo); }, share);
     workers_.run({Job::Kind::Triangulate, slot},
-                 [&] { stereo_.triangulate(0, share_, frame.stereo); });
+                 [&] { stereo_.triangulate(0, share_, frame.stereo); }, share);
   } else {
     stereo_.trackLeft(frame.frame, frame.stereo);
     stereo_.trackRight(frame.frame, frame.stereo);
@@ -66,15 +69,17 @@ void StereoLoop::measure(std::uint32_t slot, std::int64_t framesSeen) {
 }
 
 void StereoLoop::serveWorker(int worker) {
-  workers_.serve(worker, [this](const Job& job, int helper) {
-    FrameSlot& frame = frames_[job.slot];
-    if (job.kind == Job::Kind::TrackRight) {
-      if (helper == 0) stereo_.trackRight(frame.frame, frame.stereo);
-      return;
-    }
-    const int begin = share_ * (helper + 1);
-    stereo_.triangulate(begin, std::min(rays_, begin + share_), frame.stereo);
-  });
+  workers_.serve(worker, [this](const Job& job, int helper) { doShare(job, helper); });
+}
+
+void StereoLoop::doShare(const Job& job, int helper) {
+  FrameSlot& frame = frames_[job.slot];
+  if (job.kind == Job::Kind::TrackRight) {
+    if (helper == 0) stereo_.trackRight(frame.frame, frame.stereo);
+    return;
+  }
+  const int begin = share_ * (helper + 1);
+  stereo_.triangulate(begin, std::min(rays_, begin + share_), frame.stereo);
 }
 
 }  // namespace pipescan::pipeline

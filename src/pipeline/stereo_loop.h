@@ -46,6 +46,8 @@ class StereoLoop final : public StageLoop {
 
   void run() override;
   void measure(std::uint32_t slot, std::int64_t framesSeen);
+  /// Helper `helper`'s share of `job`, on whichever thread takes it (the worker or stereo).
+  void doShare(const Job& job, int helper);
 
   profile::StereoStage stereo_;
   const int rays_;

@@ -56,3 +56,48 @@ TEST_CASE("ForkJoin without helpers runs only the leader's share") {
   CHECK(runs == 2);
   forkJoin.stop();
 }
+
+TEST_CASE("A share whose helper has not started is done by the leader, so run() need not wait") {
+  // The helpers here never call serve(): as helpers whose wake-up comes late.
+  ForkJoin<Job> forkJoin(2);
+  std::array<int, 2> sharesDone{};
+  bool ownDone = false;
+  forkJoin.run({0, 7}, [&] { ownDone = true; },
+               [&](const Job& job, int helper) {
+                 if (job.value == 7) ++sharesDone[static_cast<std::size_t>(helper)];
+               });
+  CHECK(ownDone);
+  CHECK(sharesDone == std::array<int, 2>{1, 1});
+  forkJoin.stop();
+}
+
+TEST_CASE("With helpers racing the leader for their shares each share runs exactly once") {
+  constexpr int kHelpers = 2;
+  constexpr std::uint32_t kRounds = 20000;
+  ForkJoin<Job> forkJoin(kHelpers);
+  // Per round and share, how often it ran (plain memory: run()'s return must publish it).
+  std::array<std::vector<std::uint8_t>, kHelpers> runs;
+  for (auto& share : runs) share.assign(kRounds, 0);
+  const auto share = [&](const Job& job, int helper) {
+    ++runs[static_cast<std::size_t>(helper)][job.round];
+  };
+  std::vector<std::thread> helpers;
+  for (int h = 0; h < kHelpers; ++h) {
+    helpers.emplace_back([&, h] { forkJoin.serve(h, share); });
+  }
+  for (std::uint32_t round = 0; round < kRounds; ++round) {
+    // A leader share of varying length, so that both the leader and the helpers win some.
+    volatile std::uint32_t spin = 0;
+    forkJoin.run({round, 0}, [&] {
+      for (std::uint32_t i = 0; i < (round % 7) * 50; ++i) spin = spin + 1;
+    },
+                 share);
+  }
+  forkJoin.stop();
+  for (auto& helper : helpers) helper.join();
+  std::uint32_t wrong = 0;
+  for (const auto& counts : runs) {
+    for (const std::uint8_t count : counts) wrong += count == 1 ? 0 : 1;
+  }
+  CHECK(wrong == 0);
+}
