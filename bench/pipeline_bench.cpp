@@ -138,17 +138,19 @@ constexpr auto kLoadSettle = std::chrono::seconds(1);
 //   capture, whose work is a short copy out of the camera's buffer, ranks above all so a frame
 //   is never taken late. A stereo worker (pipeline.stereo_workers > 0, for throughput) gets the
 //   other core at its leader's priority; the paced figure is best without one.
+// - At most 50, as config/README.md asks: the kernel's threaded interrupt handlers (50 here and
+//   on PREEMPT_RT) go first, so a camera's or the tether's interrupt is never held up by a frame.
 void realTimePlacement(pipeline::StagePlacements& threads) {
   auto place = [](pipeline::ThreadPlacement& thread, int cpu, int priority) {
     thread.cpu = cpu;
     thread.policy = pipeline::SchedPolicy::Fifo;
     thread.priority = priority;
   };
-  place(threads.capture, 1, 60);
-  place(threads.stereo, 1, 56);
-  place(threads.stereoWorker, 0, 56);
-  place(threads.fusion, 1, 57);
-  place(threads.publish, 1, 58);
+  place(threads.capture, 1, 50);
+  place(threads.stereo, 1, 47);
+  place(threads.stereoWorker, 0, 47);
+  place(threads.fusion, 1, 48);
+  place(threads.publish, 1, 49);
 }
 
 RunResult runOnce(const std::vector<FrameSet>& frames, const geometry::Rig& rig, int rays,
@@ -268,9 +270,9 @@ Arguments parse(int argc, char** argv) {
           "  --workers W     stereo workers 0..3 (default: rows for 0 and 1)\n"
           "  --paced-only    only the paced 30 fps latency runs\n"
           "  --pin           pin stereo to core 1 and the other stages to core 0\n"
-          "  --rt            paced runs in the real-time placement: SCHED_FIFO (capture 60,\n"
-          "                  publish 58, fusion 57, stereo 56) all on core 1, stereo workers\n"
-          "                  on core 0 (56), memory locked (mlockall); needs root or\n"
+          "  --rt            paced runs in the real-time placement: SCHED_FIFO (capture 50,\n"
+          "                  publish 49, fusion 48, stereo 47) all on core 1, stereo workers\n"
+          "                  on core 0 (47), memory locked (mlockall); needs root or\n"
           "                  CAP_SYS_NICE + CAP_IPC_LOCK (else warns, runs without)\n"
           "  --paced-reps R  paced runs per row, >= 1 (default 3; median and range)\n"
           "  --load N        paced rows again under N busy processes at normal priority\n"
