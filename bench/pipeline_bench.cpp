@@ -136,8 +136,10 @@ constexpr auto kLoadSettle = std::chrono::seconds(1);
 //   worker, fusion and publish on core 0, 5.3 ms unpinned (threads moved between the cores).
 // - Downstream stages rank higher: a frame in flight is finished before the next is started;
 //   capture, whose work is a short copy out of the camera's buffer, ranks above all so a frame
-//   is never taken late. A stereo worker (pipeline.stereo_workers > 0, for throughput) gets the
-//   other core at its leader's priority; the paced figure is best without one.
+//   is never taken late. A stereo worker (pipeline.stereo_workers = 1) gets the other core at
+//   its leader's priority: its wake-up meets the load there, but ForkJoin lets stereo take over
+//   a share the worker has not started, so it can only help (6000 points, 4 busy processes:
+//   p99 2.9-3.4 ms with it, 3.8-4.1 ms without).
 // - At most 50, as config/README.md asks: the kernel's threaded interrupt handlers (50 here and
 //   on PREEMPT_RT) go first, so a camera's or the tether's interrupt is never held up by a frame.
 void realTimePlacement(pipeline::StagePlacements& threads) {
