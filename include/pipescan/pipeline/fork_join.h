@@ -1,5 +1,7 @@
 #pragma once
 
+#include <sched.h>
+
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -26,7 +28,7 @@ namespace pipescan::pipeline {
 ///
 /// With run(job, own, share) the leader also takes over any helper's share not yet started when
 /// its own is done (each share is claimed once, by the helper or by the leader), and both sides
-/// spin briefly before sleeping: under SCHED_FIFO on two cores a helper's wake-up can wait for
+/// spin briefly before sleeping when they run under SCHED_FIFO: under SCHED_FIFO on two cores a helper's wake-up can wait for
 /// another process's system call on its core (a non-preemptive kernel), and neither may then
 /// make the job later than the leader alone.
 ///
@@ -84,6 +86,7 @@ class ForkJoin {
   template <typename Work>
   void serve(int helper, Work&& work) {
     std::uint32_t seen = 0;
+    const bool spin = realTime();
     while (!stopped_.load(std::memory_order_acquire)) {
       // The generation first: a post after these reads ends the wait below.
       const std::uint32_t generation = posts_.generation();
@@ -91,7 +94,8 @@ class ForkJoin {
       if (post == seen) {
         // The leader's next job often follows at once (the stereo stage posts two per frame):
         // look for it a little while before sleeping, which would cost a wake-up.
-        if (!spinUntil([&] { return posted_.load(std::memory_order_acquire) != seen; },
+        if (!spin ||
+            !spinUntil([&] { return posted_.load(std::memory_order_acquire) != seen; },
                        kHelperSpin)) {
           posts_.waitFor(generation, kWaitSlice);
         }
@@ -114,9 +118,10 @@ class ForkJoin {
  private:
   // Only bounds a wait whose wake-up the WakeEvent already guarantees.
   static constexpr std::chrono::milliseconds kWaitSlice{100};
-  // How long a helper looks for the next job before sleeping, and the leader for shares in
-  // progress (claimed, so being worked on) before sleeping: a spinning thread keeps its core
-  // from other processes, where sleeping would hand it over and wait for it back.
+  // How long a real-time helper looks for the next job before sleeping, and a real-time leader
+  // for shares in progress (claimed, so being worked on): a spinning SCHED_FIFO thread keeps its
+  // core from other processes, where sleeping would hand it over and wait for it back. Normal
+  // threads do not spin: there it would take the core from the pipeline's other stages.
   static constexpr std::chrono::microseconds kHelperSpin{200};
   static constexpr std::chrono::microseconds kLeaderSpin{2000};
   static constexpr int kMaxHelpers = 8;
@@ -131,6 +136,12 @@ class ForkJoin {
       if (claimed.compare_exchange_weak(seen, post, std::memory_order_acq_rel)) return true;
     }
     return false;
+  }
+
+  // The calling thread runs under a real-time policy (its placement, applied before it runs).
+  static bool realTime() {
+    const int policy = sched_getscheduler(0);
+    return policy == SCHED_FIFO || policy == SCHED_RR;
   }
 
   template <typename Done>
@@ -148,7 +159,8 @@ class ForkJoin {
   // Until `count` helpers have reported this job done.
   void awaitHelpers(int count) {
     if (count == 0) return;
-    if (spinUntil([&] { return done_.load(std::memory_order_acquire) == count; }, kLeaderSpin)) {
+    if (leaderRealTime_ < 0) leaderRealTime_ = realTime() ? 1 : 0;
+    if (leaderRealTime_ == 1 && spinUntil([&] { return done_.load(std::memory_order_acquire) == count; }, kLeaderSpin)) {
       return;
     }
     for (;;) {
@@ -163,6 +175,7 @@ class ForkJoin {
   };
 
   const int helpers_;
+  int leaderRealTime_ = -1;  // the leader thread's realTime(), once known (leader only)
   Job job_{};
   alignas(64) std::atomic<std::uint32_t> posted_{0};  // written by the leader
   std::atomic<bool> stopped_{false};
