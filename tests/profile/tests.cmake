@@ -2,6 +2,7 @@
 list(APPEND PIPESCAN_MODULE_TESTS
   ${CMAKE_CURRENT_LIST_DIR}/test_cross_section.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_distance_fusion.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/test_real_pipe_accuracy.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_ring_colourizer.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_scan_accuracy.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_slip_detector.cpp

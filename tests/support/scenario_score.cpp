@@ -7,6 +7,7 @@
 
 #include "pipescan/common/frame_set.h"
 #include "pipescan/map/defect.h"
+#include "pipescan/profile/distance_fusion.h"
 #include "pipescan/profile/ring_scan.h"
 #include "pipescan/profile/scan_core.h"
 #include "pipescan/report/scan_output.h"
@@ -157,6 +158,7 @@ ScenarioScore scoreScenario(const sim::ScenarioParams& params, const ScoreOption
       options.frames > 0 ? std::min<std::int64_t>(options.frames, (available + options.step - 1) /
                                                                       options.step)
                          : (available + options.step - 1) / options.step;
+  profile::DistanceFusion distance(simulator.rig(), profile::DistanceFusionOptions{});
   TempDir outDir("pipescan-score");
   std::unique_ptr<report::ScanOutput> output;
   if (options.defects) {
@@ -176,6 +178,7 @@ ScenarioScore scoreScenario(const sim::ScenarioParams& params, const ScoreOption
     const std::int64_t index = k * options.step;
     simulator.render(index, frame);
     core.process(frame, ring);
+    if (options.distanceFusion) distance.update(frame, ring);
     if (output) output->addRing(ring);
     const sim::FrameTruth truth = simulator.truth(index);
     ++score.frames;
@@ -222,7 +225,12 @@ ScenarioScore scoreScenario(const sim::ScenarioParams& params, const ScoreOption
   } else {
     score.coverageWorstPct = 0.0;
   }
+  if (options.distanceFusion) {
+    distance.finish();
+    score.slipStretches = distance.slipStretches();
+  }
   if (output) {
+    output->setSlipStretches(score.slipStretches);
     output->finish(report::RunStats{});
     scoreDefects(simulator, output->defects(), first.ringAxialMm,
                  rigMinusPipeClockDeg(simulator, 0), scoredFromMm, scoredToMm, score);
@@ -250,7 +258,14 @@ std::string ScenarioScore::summary() const {
                 pointRmseMm, meanPredictedSigmaMm, grossPoints, coverageMedianPct,
                 coverageWorstPct, travelledMm, finalDistanceErrorMm, worstDistanceErrorMm,
                 detected, defects.size(), worstPeak, falseDefects, reportedDefects);
-  return line;
+  std::string text = line;
+  for (const profile::WheelSlip& slip : slipStretches) {
+    char stretch[160];
+    std::snprintf(stretch, sizeof stretch, "; slip %.0f-%.0f mm %.1f %%%s", slip.fromDistanceMm,
+                  slip.toDistanceMm, slip.slipPct(), slip.open ? " (open)" : "");
+    text += stretch;
+  }
+  return text;
 }
 
 std::string medianRange(std::vector<double> values, int decimals) {

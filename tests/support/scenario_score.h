@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "pipescan/profile/scan_core_options.h"
+#include "pipescan/profile/slip_detector.h"
 #include "pipescan/sim/scenario_params.h"
 
 namespace pipescan::testing {
@@ -16,6 +17,8 @@ struct ScoreOptions {
   int rays = 3000;          ///< Points per ring.
   double settleMm = 0.0;    ///< Rings before this much true travel are not scored (start-up).
   bool defects = false;     ///< Build the map (report::ScanOutput) and score the defects too.
+  bool distanceFusion = true;  ///< Run profile::DistanceFusion after the scan core, as
+                               ///< `pipescan process` and the daemon do (false: encoder only).
   double pointErrorGrossMm = 3.0;  ///< A point further than this from the wall counts as gross
                                    ///< (a reflection, the water, a stone taken for the wall).
 };
@@ -61,6 +64,8 @@ struct ScenarioScore {
   double travelledMm = 0.0;          ///< True distance of the last processed ring.
   double finalDistanceErrorMm = 0.0;  ///< Its reported distance minus the truth.
   double worstDistanceErrorMm = 0.0;
+
+  std::vector<profile::WheelSlip> slipStretches;  ///< Reported (distanceFusion on).
 
   std::vector<DefectScore> defects;  ///< True defects within the scored stretch (defects on).
   int falseDefects = 0;              ///< Reported defects matching no true one.
