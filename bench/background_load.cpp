@@ -106,8 +106,7 @@ void becomeBackgroundProcess(pid_t parent) {
   // Fresh memory mapped, touched page by page and unmapped: page faults, the kernel zeroing
   // pages, and unmaps, as the many short compiler processes of a build make.
   for (;;) {
-    void* mapped =
-        mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    void* mapped = mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
     if (mapped == MAP_FAILED) _exit(1);
     auto* memory = static_cast<volatile std::uint8_t*>(mapped);
     for (std::size_t page = 0; page < bytes / kPage; ++page) memory[page * kPage] = 1;
@@ -116,8 +115,8 @@ void becomeBackgroundProcess(pid_t parent) {
 }
 
 std::runtime_error systemError(const char* call) {
-  return std::runtime_error(std::string("background load: ") + call + " failed: " +
-                            std::strerror(errno));
+  return std::runtime_error(std::string("background load: ") + call +
+                            " failed: " + std::strerror(errno));
 }
 
 }  // namespace

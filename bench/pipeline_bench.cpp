@@ -49,7 +49,7 @@ struct Arguments {
   int reps = 5;
   int workers = -1;  // -1: 0 and 1
   bool pacedOnly = false;
-  bool pin = false;  // stereo alone on core 1, the other stages on core 0
+  bool pin = false;       // stereo alone on core 1, the other stages on core 0
   bool realTime = false;  // SCHED_FIFO for the pipeline's threads, memory locked
   int pacedReps = 3;
   bench::LoadOptions load;
@@ -318,12 +318,13 @@ void printPaced(const Arguments& arguments, const std::vector<FrameSet>& frames,
       "\nPaced at 30 fps like a camera (%d frames a run, %d runs a row; placement: %s): zero "
       "drops and latency wanted\n",
       kPacedFrames, arguments.pacedReps,
-      gRealTime ? "real-time: SCHED_FIFO, chain on core 1" : (gPin ? "default policy, pinned" : "default"));
+      gRealTime ? "real-time: SCHED_FIFO, chain on core 1"
+                : (gPin ? "default policy, pinned" : "default"));
   if (withLoad) {
     std::printf("load: %s\n", bench::BackgroundLoad::describe(arguments.load).c_str());
   }
-  std::printf("%6s %8s %8s %20s %20s %10s %7s %9s\n", "load", "points", "workers",
-              "p50 ms (range)", "p99 ms (range)", "max ms", "drops", "received");
+  std::printf("%6s %8s %8s %20s %20s %10s %7s %9s\n", "load", "points", "workers", "p50 ms (range)",
+              "p99 ms (range)", "max ms", "drops", "received");
   bench::printRule(95);
   const std::vector<int> rows =
       arguments.rays > 0 ? std::vector<int>{arguments.rays} : std::vector<int>{3000, 6000};

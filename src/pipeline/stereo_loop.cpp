@@ -57,10 +57,12 @@ void StereoLoop::measure(std::uint32_t slot, std::int64_t framesSeen) {
     // has not started its share when this thread is done with its own gets it taken over, so
     // a late wake-up never makes the frame later than without workers.
     const auto share = [this](const Job& job, int helper) { doShare(job, helper); };
-    workers_.run({Job::Kind::TrackRight, slot},
-                 [&] { stereo_.trackLeft(frame.frame, frame.stereo); }, share);
-    workers_.run({Job::Kind::Triangulate, slot},
-                 [&] { stereo_.triangulate(0, share_, frame.stereo); }, share);
+    workers_.run(
+        {Job::Kind::TrackRight, slot}, [&] { stereo_.trackLeft(frame.frame, frame.stereo); },
+        share);
+    workers_.run(
+        {Job::Kind::Triangulate, slot}, [&] { stereo_.triangulate(0, share_, frame.stereo); },
+        share);
   } else {
     stereo_.trackLeft(frame.frame, frame.stereo);
     stereo_.trackRight(frame.frame, frame.stereo);

@@ -221,8 +221,8 @@ void CrossSectionFitter::resetPrior() {
   havePrior_ = false;
 }
 
-bool CrossSectionFitter::priorFor(double circleRadiusMm, double distanceMm,
-                                  Eigen::Vector2d& mean, Eigen::Matrix2d& covariance) const {
+bool CrossSectionFitter::priorFor(double circleRadiusMm, double distanceMm, Eigen::Vector2d& mean,
+                                  Eigen::Matrix2d& covariance) const {
   if (!havePrior_) {
     // No history: a round pipe, give or take a few percent.
     const double sigma = options_.ovalityStartSigmaFraction * circleRadiusMm;

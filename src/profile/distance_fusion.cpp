@@ -37,10 +37,9 @@ void DistanceFusion::update(const FrameSet& frame, RingScan& ring) {
     // (a colour camera on its own clock exposes between the IR pair's frames).
     double encoderAtColourMm = encoderMm;
     if (havePreviousFrame_ && frame.timestampNs > previousNs_) {
-      const double share =
-          std::clamp(static_cast<double>(frame.rgbTimestampNs - previousNs_) /
-                         static_cast<double>(frame.timestampNs - previousNs_),
-                     0.0, 1.0);
+      const double share = std::clamp(static_cast<double>(frame.rgbTimestampNs - previousNs_) /
+                                          static_cast<double>(frame.timestampNs - previousNs_),
+                                      0.0, 1.0);
       encoderAtColourMm = previousEncoderMm_ + share * (encoderMm - previousEncoderMm_);
     }
     const VisualMotion& motion = visual_.addImage(frame.rgb, frame.rgbTimestampNs, wall_);

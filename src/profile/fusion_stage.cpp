@@ -127,8 +127,7 @@ void FusionStage::measure(const StereoFrame& frame, RingScan& ring) {
   // Stereo that disagrees with the plane across the whole frame (cameras exposing apart while
   // the rig shakes) is not fused: the plane alone measures every ray then.
   if (plane) {
-    stats_.stereoAgreement =
-        measureStereoAgreement(frame, *plane, planeSigma, agreementScratch_);
+    stats_.stereoAgreement = measureStereoAgreement(frame, *plane, planeSigma, agreementScratch_);
   }
   const bool fuseStereo = stats_.stereoAgreement.consistent;
 

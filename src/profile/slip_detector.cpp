@@ -51,7 +51,9 @@ double SlipDetector::overRead() const {
   return std::max(minimum, encoder / visual - 1.0);
 }
 
-double SlipDetector::currentSlipPct() const { return slipping_ ? 100.0 * overRead() : 0.0; }
+double SlipDetector::currentSlipPct() const {
+  return slipping_ ? 100.0 * overRead() : 0.0;
+}
 
 double SlipDetector::distanceAt(double encoderMm) const {
   if (!started_) return encoderMm;

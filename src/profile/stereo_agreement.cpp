@@ -26,7 +26,8 @@ StereoAgreement measureStereoAgreement(const StereoFrame& frame, const geometry:
     const double stereoSigma = static_cast<double>(depth.stereoRangeSigma);
     const double sigma = std::sqrt(stereoSigma * stereoSigma + planeSigma * planeSigma);
     if (!(sigma > 0.0)) continue;
-    scratch.push_back(static_cast<float>(std::abs(static_cast<double>(depth.stereoRange) - *planeRange) / sigma));
+    scratch.push_back(
+        static_cast<float>(std::abs(static_cast<double>(depth.stereoRange) - *planeRange) / sigma));
   }
   StereoAgreement agreement;
   agreement.rays = static_cast<int>(scratch.size());

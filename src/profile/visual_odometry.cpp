@@ -197,8 +197,7 @@ bool VisualOdometry::underWater(const Eigen::Vector3d& onWallInRig) const {
   // wall's mirror image, which moves the other way: 20 mm of water cost 18 % of the scale.
   const WallCylinder& wall = previousWall_;
   if (wall.waterDepthMm <= 0.0) return false;
-  const Eigen::Vector3d down =
-      (Eigen::Vector3d::UnitY() - wall.axis.y() * wall.axis).normalized();
+  const Eigen::Vector3d down = (Eigen::Vector3d::UnitY() - wall.axis.y() * wall.axis).normalized();
   const double belowAxisMm = (onWallInRig - wall.pointMm).dot(down);
   return belowAxisMm > wall.radiusMm - wall.waterDepthMm - kWaterMarginMm;
 }

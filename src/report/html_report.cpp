@@ -175,8 +175,9 @@ void appendSlipSection(std::string& out, const std::vector<profile::WheelSlip>& 
                        Value& value) {
   out += "<section>\n<h2>Wheel slip</h2>\n";
   if (stretches.empty()) {
-    out += "<p>No wheel slip found: the encoder agreed with the wall's motion seen by the colour "
-           "camera (or the run had no colour images).</p>\n</section>\n";
+    out +=
+        "<p>No wheel slip found: the encoder agreed with the wall's motion seen by the colour "
+        "camera (or the run had no colour images).</p>\n</section>\n";
     return;
   }
   out +=
@@ -186,10 +187,9 @@ void appendSlipSection(std::string& out, const std::vector<profile::WheelSlip>& 
     out += "<tr><td class=\"number\">" + value("slip start", slip.fromDistanceMm / 1000.0, 3) +
            " &ndash; " + value("slip end", slip.toDistanceMm / 1000.0, 3) +
            (slip.open ? " (run ended slipping)" : "") + "</td>";
-    out += "<td class=\"number\">" + value("slip encoder travel", slip.encoderTravelMm, 0) +
-           "</td>";
-    out += "<td class=\"number\">" + value("slip visual travel", slip.visualTravelMm, 0) +
-           "</td>";
+    out +=
+        "<td class=\"number\">" + value("slip encoder travel", slip.encoderTravelMm, 0) + "</td>";
+    out += "<td class=\"number\">" + value("slip visual travel", slip.visualTravelMm, 0) + "</td>";
     out += "<td class=\"number\">" + value("slip", slip.slipPct(), 1) + "</td></tr>\n";
   }
   out += "</tbody>\n</table>\n";

@@ -11,9 +11,9 @@
 
 #include "pipescan/common/input_error.h"
 #include "pipescan/report/atomic_file.h"
-#include "pipescan/report/slip_table.h"
 #include "pipescan/report/html_report.h"
 #include "pipescan/report/profile_plot.h"
+#include "pipescan/report/slip_table.h"
 #include "pipescan/report/table_files.h"
 
 namespace pipescan::report {

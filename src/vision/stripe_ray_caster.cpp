@@ -252,9 +252,8 @@ StripeHit StripeRayCaster::refine(const cv::Mat& image, const Eigen::Vector2d& c
         kSmoothedVarianceShare *
         std::max(noise[2] - 2.0f * shift * noise[1] + shift * shift * noise[0], 0.0f);
     hit.contrastDn = std::max(std::max(peak[0], peak[1]), std::max(peak[2], peak[3]));
-    hit.saturated =
-        std::max(std::max(rawPeak[0], rawPeak[1]), std::max(rawPeak[2], rawPeak[3])) >=
-        saturationRaw;
+    hit.saturated = std::max(std::max(rawPeak[0], rawPeak[1]), std::max(rawPeak[2], rawPeak[3])) >=
+                    saturationRaw;
     // The smoothing adds its own variance (0.5 px^2) to the profile's; the third central
     // moment it leaves alone.
     const float variance = std::max(meanSecond - shift * shift - kSmoothingVariance, 0.0f);
@@ -277,7 +276,7 @@ StripeHit StripeRayCaster::refine(const cv::Mat& image, const Eigen::Vector2d& c
   // as the clipping is, but blooming and speckle on the plateau move it more than the noise
   // model says; its sigma gets a floor so that fusion weighs it fairly against the plane.
   hit.sigmaPx = std::max(hit.sigmaPx, static_cast<float>(hit.saturated ? options_.saturatedSigmaPx
-                                                                        : options_.minSigmaPx));
+                                                                       : options_.minSigmaPx));
   const bool bright = hit.contrastDn >= static_cast<float>(options_.minContrastDn) &&
                       hit.signalToNoise >= static_cast<float>(options_.minSignalToNoise);
   const bool shaped = hit.widthPx <= static_cast<float>(options_.maxWidthPx) &&
@@ -286,7 +285,8 @@ StripeHit StripeRayCaster::refine(const cv::Mat& image, const Eigen::Vector2d& c
       std::abs(hit.radiusPx - static_cast<float>(coarseRadiusPx)) <= static_cast<float>(half);
   hit.valid = bright && shaped && inWindow;
   hit.reject = static_cast<std::uint8_t>(
-      hit.valid ? StripeReject::None : (!bright ? StripeReject::NotFound : StripeReject::Misshapen));
+      hit.valid ? StripeReject::None
+                : (!bright ? StripeReject::NotFound : StripeReject::Misshapen));
   return hit;
 }
 

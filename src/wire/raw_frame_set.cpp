@@ -64,12 +64,14 @@ const std::string& RawFrameEncoder::encode(const FrameSet& frame, std::uint64_t 
   message.set_rgb_height(static_cast<std::uint32_t>(frame.rgb.rows));
   assignPixels(frame.rgb, *message.mutable_rgb());
   // 0: the colour exposure is the frame set's own (or there is no colour image).
-  const bool ownRgbTime = !frame.rgb.empty() && frame.rgbTimestampNs != 0 &&
-                          frame.rgbTimestampNs != frame.timestampNs;
+  const bool ownRgbTime =
+      !frame.rgb.empty() && frame.rgbTimestampNs != 0 && frame.rgbTimestampNs != frame.timestampNs;
   if (ownRgbTime && !rgbTimeInRange(frame.rgbTimestampNs, frame.timestampNs)) {
     throw WireError("raw frame set " + std::to_string(frame.index) + ": the colour image's time " +
-                    std::to_string(frame.rgbTimestampNs) + " ns is more than 10 s from the frame "
-                    "set's " + std::to_string(frame.timestampNs) +
+                    std::to_string(frame.rgbTimestampNs) +
+                    " ns is more than 10 s from the frame "
+                    "set's " +
+                    std::to_string(frame.timestampNs) +
                     " ns (docs/wire.md \"Limits\"; a colour camera on a broken clock?)");
   }
   message.set_rgb_timestamp_ns(ownRgbTime ? frame.rgbTimestampNs : 0);

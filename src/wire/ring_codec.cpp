@@ -108,9 +108,8 @@ void validateWallReasons(const RingScan& message) {
             listed < message.ray_index_size() && message.ray_index(listed) == slot;
         if (isListed) ++listed;
         if (isListed != (reason == 0)) {
-          fail(message, "slot " + std::to_string(slot) + " has reason " +
-                            std::to_string(reason) + " in reason_runs but is " +
-                            (isListed ? "" : "not ") +
+          fail(message, "slot " + std::to_string(slot) + " has reason " + std::to_string(reason) +
+                            " in reason_runs but is " + (isListed ? "" : "not ") +
                             "listed in ray_index (a slot has a point exactly when its reason "
                             "is 0, measured)");
         }
@@ -469,8 +468,7 @@ void RingDecoder::decode(std::string_view payload, profile::RingScan& ring, Ring
   if (message.reason_runs_size() > 0) {
     std::size_t slot = 0;
     for (const std::uint32_t entry : message.reason_runs()) {
-      const auto reason =
-          static_cast<profile::WallReason>(entry & ((1u << kReasonRunShift) - 1u));
+      const auto reason = static_cast<profile::WallReason>(entry & ((1u << kReasonRunShift) - 1u));
       for (std::uint32_t k = 0; k < entry >> kReasonRunShift; ++k) {
         ring.points[slot++].reason = reason;
       }
@@ -479,8 +477,8 @@ void RingDecoder::decode(std::string_view payload, profile::RingScan& ring, Ring
     for (profile::RingPoint& point : ring.points) point.reason = profile::WallReason::Outlier;
   }
   ring.wallSharePct.fill(0.0f);
-  for (std::size_t k = 0; k < profile::kWallReasonCount &&
-                          k < static_cast<std::size_t>(message.wall_share_pct_size());
+  for (std::size_t k = 0;
+       k < profile::kWallReasonCount && k < static_cast<std::size_t>(message.wall_share_pct_size());
        ++k) {
     ring.wallSharePct[k] = message.wall_share_pct(static_cast<int>(k));
   }

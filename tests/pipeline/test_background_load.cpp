@@ -95,7 +95,7 @@ TEST_CASE("A background load's busy processes run until stopped and none is left
   load.stop();
   CHECK(load.processes().empty());
   for (const pid_t process : started) CHECK(kill(process, 0) == -1);  // reaped: gone
-  load.stop();  // idempotent
+  load.stop();                                                        // idempotent
 }
 
 TEST_CASE("A background load runs at normal priority even when a real-time thread starts it") {

@@ -62,10 +62,11 @@ TEST_CASE("A share whose helper has not started is done by the leader, so run() 
   ForkJoin<Job> forkJoin(2);
   std::array<int, 2> sharesDone{};
   bool ownDone = false;
-  forkJoin.run({0, 7}, [&] { ownDone = true; },
-               [&](const Job& job, int helper) {
-                 if (job.value == 7) ++sharesDone[static_cast<std::size_t>(helper)];
-               });
+  forkJoin.run(
+      {0, 7}, [&] { ownDone = true; },
+      [&](const Job& job, int helper) {
+        if (job.value == 7) ++sharesDone[static_cast<std::size_t>(helper)];
+      });
   CHECK(ownDone);
   CHECK(sharesDone == std::array<int, 2>{1, 1});
   forkJoin.stop();
@@ -88,10 +89,12 @@ TEST_CASE("With helpers racing the leader for their shares each share runs exact
   for (std::uint32_t round = 0; round < kRounds; ++round) {
     // A leader share of varying length, so that both the leader and the helpers win some.
     volatile std::uint32_t spin = 0;
-    forkJoin.run({round, 0}, [&] {
-      for (std::uint32_t i = 0; i < (round % 7) * 50; ++i) spin = spin + 1;
-    },
-                 share);
+    forkJoin.run(
+        {round, 0},
+        [&] {
+          for (std::uint32_t i = 0; i < (round % 7) * 50; ++i) spin = spin + 1;
+        },
+        share);
   }
   forkJoin.stop();
   for (auto& helper : helpers) helper.join();

@@ -247,12 +247,12 @@ ArcScore scorePartialArcs(double arcDeg, double keptClockDeg, int fullRings, uns
     const CrossSection fit = fitter.fit(section.ring, section.axisInRig, plane);
     REQUIRE(fit.valid);
     if (!partial) continue;
-    score.worstDiameterErrorMm = std::max(score.worstDiameterErrorMm,
-                                          std::abs(section.ring.diameterMm - trueDiameter));
-    score.worstCentreErrorMm = std::max(score.worstCentreErrorMm,
-                                        (section.ring.centerMm - section.centreInRig).norm());
-    score.worstOvalityErrorPct = std::max(score.worstOvalityErrorPct,
-                                          std::abs(section.ring.ovalityPct - trueOvalityPct));
+    score.worstDiameterErrorMm =
+        std::max(score.worstDiameterErrorMm, std::abs(section.ring.diameterMm - trueDiameter));
+    score.worstCentreErrorMm =
+        std::max(score.worstCentreErrorMm, (section.ring.centerMm - section.centreInRig).norm());
+    score.worstOvalityErrorPct =
+        std::max(score.worstOvalityErrorPct, std::abs(section.ring.ovalityPct - trueOvalityPct));
   }
   return score;
 }
@@ -289,9 +289,9 @@ TEST_CASE("a change of pipe shows at once despite the ovality prior", "[profile]
     int k = 0;
     for (const Pipe pipe : {Pipe{151.5, 148.5}, Pipe{150.0, 150.0}, Pipe{145.0, 145.0}}) {
       for (int ring = 0; ring < 8; ++ring, ++k) {
-        auto section = makeSection(3000, pipe.a, pipe.b, tiltedRig(2.0, 1.0, {4.0, -3.0, 0.0}),
-                                   300.0, 0.1, [](double) { return 0.0; },
-                                   static_cast<unsigned>(k + 7));
+        auto section = makeSection(
+            3000, pipe.a, pipe.b, tiltedRig(2.0, 1.0, {4.0, -3.0, 0.0}), 300.0, 0.1,
+            [](double) { return 0.0; }, static_cast<unsigned>(k + 7));
         section.ring.distanceMm = 3.0 * k;
         // The first pipe's rings are whole; the others lose the invert beyond `arc`.
         if (pipe.a != 151.5) {
@@ -318,8 +318,7 @@ namespace {
 // frame is q + t (theta, 1); the rig travels along (beta, 1), so q' = theta - beta; the ring
 // centre is c = q + L theta. Returns the worst axis error (deg) after `settleMm` of travel,
 // with the estimator given the travel direction or not.
-double worstAxisErrorDeg(double slipDeg, double slipPeriodMm, bool measuredTravel,
-                         unsigned seed) {
+double worstAxisErrorDeg(double slipDeg, double slipPeriodMm, bool measuredTravel, unsigned seed) {
   const double lever = 300.0;
   const double settleMm = 900.0;
   auto theta = [&](double s) {
@@ -412,8 +411,8 @@ ObliqueScore scoreObliqueOval(std::uint64_t seed, double slipPeriodMm, bool meas
     if (!ring.valid || truth.distanceMm < 300.0) continue;
     ++score.rings;
     sumError += ring.diameterMm - truth.meanDiameterMm;
-    score.worstOvalityErrorPct = std::max(score.worstOvalityErrorPct,
-                                          std::abs(ring.ovalityPct - params.pipe.ovalityPct));
+    score.worstOvalityErrorPct =
+        std::max(score.worstOvalityErrorPct, std::abs(ring.ovalityPct - params.pipe.ovalityPct));
   }
   score.diameterBiasMm = score.rings > 0 ? sumError / score.rings : 0.0;
   return score;
@@ -421,9 +420,10 @@ ObliqueScore scoreObliqueOval(std::uint64_t seed, double slipPeriodMm, bool meas
 
 }  // namespace
 
-TEST_CASE("an oblique oval pipe seen by a side-slipping crawler is measured perpendicular to "
-          "its axis when the travel direction is measured",
-          "[profile][axis][slow]") {
+TEST_CASE(
+    "an oblique oval pipe seen by a side-slipping crawler is measured perpendicular to "
+    "its axis when the travel direction is measured",
+    "[profile][axis][slow]") {
   for (const auto& [seed, period] : {std::pair<std::uint64_t, double>{1, 1200.0}, {2, 800.0}}) {
     const ObliqueScore measured = scoreObliqueOval(seed, period, true);
     INFO("seed " << seed << ", slip period " << period << " mm: " << measured.rings

@@ -17,8 +17,8 @@ using namespace pipescan;
 namespace {
 
 struct RunResult {
-  double travelledMm = 0.0;        // true distance at the last frame
-  double finalErrorMm = 0.0;       // fused - true, last frame
+  double travelledMm = 0.0;   // true distance at the last frame
+  double finalErrorMm = 0.0;  // fused - true, last frame
   double finalEncoderErrorMm = 0.0;
   std::vector<profile::WheelSlip> stretches;
   int slippingRingsOutsideSlip = 0;  // rings flagged slipping well away from any true stretch
@@ -62,9 +62,10 @@ RunResult runDistance(const sim::ScenarioParams& params) {
 
 }  // namespace
 
-TEST_CASE("15 % wheel slip over a metre of a 5 m run: the distance is corrected to 0.5 % and the "
-          "stretch reported within 50 mm",
-          "[distance_fusion]") {
+TEST_CASE(
+    "15 % wheel slip over a metre of a 5 m run: the distance is corrected to 0.5 % and the "
+    "stretch reported within 50 mm",
+    "[distance_fusion]") {
   // slip_5m with another seed (texture, noise, encoder walk), rendered at 4 frames/s: 12.5 mm
   // between frames instead of 1.7, so the colour camera's steps are 7x the real ones.
   sim::ScenarioParams params = sim::makeScenario("slip_5m");
@@ -90,9 +91,10 @@ TEST_CASE("15 % wheel slip over a metre of a 5 m run: the distance is corrected 
   CHECK(run.invalidVisualSteps == 0);
 }
 
-TEST_CASE("Stops, a reversal and side-slip without wheel slip report no slip and keep the "
-          "encoder's distance",
-          "[distance_fusion]") {
+TEST_CASE(
+    "Stops, a reversal and side-slip without wheel slip report no slip and keep the "
+    "encoder's distance",
+    "[distance_fusion]") {
   sim::ScenarioParams params = sim::makeScenario("slip_5m");
   params.seed = 9;
   params.fps = 4.0;
@@ -108,9 +110,10 @@ TEST_CASE("Stops, a reversal and side-slip without wheel slip report no slip and
   CHECK(run.finalErrorMm == Approx(run.finalEncoderErrorMm).margin(1e-9));
 }
 
-TEST_CASE("Standing water, glare and a colour camera at half the IR rate on its own clock are "
-          "not slip",
-          "[distance_fusion]") {
+TEST_CASE(
+    "Standing water, glare and a colour camera at half the IR rate on its own clock are "
+    "not slip",
+    "[distance_fusion]") {
   // real_300: 20 mm of water (the colour camera sees its surface and the wall mirrored in it),
   // glare, debris, colour at 15 fps 11 ms after the IR pair. Before the water line was masked
   // the visual odometry read 18 % short here and called it slip.

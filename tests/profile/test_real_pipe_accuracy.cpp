@@ -37,11 +37,11 @@ TEST_CASE("A wet, unevenly lit 300 mm sewer is measured within 0.2 mm, its wall 
     ScoreOptions options;
     options.defects = true;
     options.settleMm = 20.0;
-    const ScenarioScore s = scoreWithSeed("real_300", seed, options,
-                                          [](sim::ScenarioParams& p, std::uint64_t k) {
-                                            p.harsh.waterDepthMm = 15.0 + 3.0 * (k % 4);
-                                            p.motion.offsetRightMm += static_cast<double>(k % 3);
-                                          });
+    const ScenarioScore s =
+        scoreWithSeed("real_300", seed, options, [](sim::ScenarioParams& p, std::uint64_t k) {
+          p.harsh.waterDepthMm = 15.0 + 3.0 * (k % 4);
+          p.motion.offsetRightMm += static_cast<double>(k % 3);
+        });
     INFO("real_300 seed " << seed << ": " << s.summary());
     CHECK(s.invalidWithLaser == 0);
     CHECK(s.diameterRmseMm <= 0.2);  // issue 13's bar
@@ -91,10 +91,10 @@ TEST_CASE("Cameras exposing 5 ms apart on a shaking crawler still give every rin
     ScoreOptions options;
     options.frames = 120;
     options.settleMm = 20.0;
-    const ScenarioScore s = scoreWithSeed("shaky_300", seed, options,
-                                          [](sim::ScenarioParams& p, std::uint64_t k) {
-                                            p.timing.rightOffsetMs = 3.0 + 0.5 * (k % 5);
-                                          });
+    const ScenarioScore s =
+        scoreWithSeed("shaky_300", seed, options, [](sim::ScenarioParams& p, std::uint64_t k) {
+          p.timing.rightOffsetMs = 3.0 + 0.5 * (k % 5);
+        });
     INFO("shaky_300 seed " << seed << ": " << s.summary());
     CHECK(s.invalidWithLaser == 0);
     CHECK(s.coverageMedianPct >= 98.0);

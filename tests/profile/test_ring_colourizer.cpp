@@ -334,8 +334,7 @@ ColourDifference colourErrorVsSynchronous(std::uint64_t seed, double rgbFps, dou
       const auto& b = referenceRing.points[i];
       if (!a.hasColour || !b.hasColour) continue;
       sum[kept] +=
-          (std::abs(a.red - b.red) + std::abs(a.green - b.green) + std::abs(a.blue - b.blue)) /
-          3.0;
+          (std::abs(a.red - b.red) + std::abs(a.green - b.green) + std::abs(a.blue - b.blue)) / 3.0;
       ++count[kept];
     }
   }

@@ -23,11 +23,11 @@ struct Stretch {
 struct Run {
   double speedMmPerS = 50.0;
   double lengthMm = 5000.0;
-  double stopAtMm = -1.0;        // stands 3 s there
-  double reverseAtMm = -1.0;     // backs up 300 mm there
+  double stopAtMm = -1.0;     // stands 3 s there
+  double reverseAtMm = -1.0;  // backs up 300 mm there
   std::vector<Stretch> slips;
-  double visualScale = 1.0;      // the visual odometry's scale error
-  double visualNoiseMm = 0.03;   // per colour step
+  double visualScale = 1.0;     // the visual odometry's scale error
+  double visualNoiseMm = 0.03;  // per colour step
   double encoderNoiseMmPerSqrtM = 1.0;
   double colourHz = 15.0;
   std::uint64_t seed = 1;
@@ -89,9 +89,10 @@ Outcome drive(const Run& run, const profile::SlipDetectorOptions& options = {}) 
 
 }  // namespace
 
-TEST_CASE("Slip is found, dated and corrected: the distance follows the wall where the wheels "
-          "slip",
-          "[slip]") {
+TEST_CASE(
+    "Slip is found, dated and corrected: the distance follows the wall where the wheels "
+    "slip",
+    "[slip]") {
   for (const std::uint64_t seed : {1u, 2u, 3u}) {
     for (const double scale : {0.99, 1.0, 1.01}) {
       Run run;

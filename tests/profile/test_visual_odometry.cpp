@@ -96,8 +96,7 @@ PairErrors trackAgainstTruth(sim::ScenarioParams params, int first, int pairs, i
 
 }  // namespace
 
-TEST_CASE("A ray from inside the wall meets it at the cylinder's radius",
-          "[visual_odometry]") {
+TEST_CASE("A ray from inside the wall meets it at the cylinder's radius", "[visual_odometry]") {
   profile::WallCylinder wall;
   wall.pointMm = {10.0, -5.0, 0.0};
   wall.axis = Eigen::Vector3d(0.02, 0.01, 1.0).normalized();
@@ -116,9 +115,10 @@ TEST_CASE("A ray from inside the wall meets it at the cylinder's radius",
   CHECK(profile::rayCylinderDepth({400.0, 0.0, 0.0}, {1.0, 0.0, 0.0}, wall) < 0.0);
 }
 
-TEST_CASE("Visual odometry measures the rig's travel between colour frames to a few hundredths "
-          "of a millimetre, and its direction",
-          "[visual_odometry]") {
+TEST_CASE(
+    "Visual odometry measures the rig's travel between colour frames to a few hundredths "
+    "of a millimetre, and its direction",
+    "[visual_odometry]") {
   // Two seeds (texture, vibration, noise), two speeds and side-slip up to 2 degrees: the wall's
   // texture alone, the depths from the true wall.
   struct Case {
@@ -135,8 +135,8 @@ TEST_CASE("Visual odometry measures the rig's travel between colour frames to a 
     params.motion.sideSlipPeriodMm = 400.0;  // the path turns within the few frames rendered
     const PairErrors errors = trackAgainstTruth(params, c.first, 12, 2);
     INFO("seed " << c.seed << ", " << c.speedMmPerS << " mm/s: invalid " << errors.invalid
-                 << ", along-axis error median " << median(errors.alongAxisErrorMm)
-                 << " mm, max " << maxAbs(errors.alongAxisErrorMm) << " mm; 3D step error max "
+                 << ", along-axis error median " << median(errors.alongAxisErrorMm) << " mm, max "
+                 << maxAbs(errors.alongAxisErrorMm) << " mm; 3D step error max "
                  << maxAbs(errors.translationErrorMm) << " mm; direction error median "
                  << median(errors.directionErrorDeg) << " deg, of the travel "
                  << errors.travelDirectionErrorDeg << " deg");

@@ -95,7 +95,9 @@ TEST_CASE("the OUT directory holds every file, per FORMAT.md", "[report][out]") 
         Approx(300.0).margin(0.05));
   // valid; no encoder distance, no slip; these emulated rings carry no wall shares
   CHECK(profiles[1].ends_with(",1,0.000,0,0.00,0.00,0.00,0.00,0.00,0.00,0.00,0.00,0.00,0.00"));
-  CHECK(profiles[50] == "49,1633333317,49.000,,,,,,,4.00,0,0.000,0,0.00,0.00,0.00,0.00,0.00,0.00,0.00,0.00,0.00,0.00");
+  CHECK(profiles[50] ==
+        "49,1633333317,49.000,,,,,,,4.00,0,0.000,0,0.00,0.00,0.00,0.00,0.00,0.00,0.00,0.00,0.00,0."
+        "00");
 
   // defects.csv: the exact header and the three defects, by distance.
   const auto defects = lines(readText(out / "defects.csv"));

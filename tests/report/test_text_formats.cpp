@@ -55,8 +55,9 @@ TEST_CASE("profiles.csv rows: valid rings in full, invalid rings without fitted 
   ring.wallSharePct = {97.25f, 0.0f, 1.5f, 0.25f, 0.0f, 1.0f, 0.0f, 0.0f, 0.0f, 0.0f};
   std::string row;
   pipescan::report::appendProfileCsvRow(row, ring);
-  CHECK(row == "42,1400000000,12.346,-1.500,2.250,300.123,299.500,301.000,0.293,97.25,1,0.000,0"
-              ",97.25,0.00,1.50,0.25,0.00,1.00,0.00,0.00,0.00,0.00\n");
+  CHECK(row ==
+        "42,1400000000,12.346,-1.500,2.250,300.123,299.500,301.000,0.293,97.25,1,0.000,0"
+        ",97.25,0.00,1.50,0.25,0.00,1.00,0.00,0.00,0.00,0.00\n");
   // Columns match the header.
   CHECK(std::count(row.begin(), row.end(), ',') ==
         std::count(pipescan::report::kProfilesCsvHeader.begin(),
@@ -66,16 +67,18 @@ TEST_CASE("profiles.csv rows: valid rings in full, invalid rings without fitted 
   ring.coveragePct = 3.0;
   row.clear();
   pipescan::report::appendProfileCsvRow(row, ring);
-  CHECK(row == "42,1400000000,12.346,,,,,,,3.00,0,0.000,0"
-              ",97.25,0.00,1.50,0.25,0.00,1.00,0.00,0.00,0.00,0.00\n");
+  CHECK(row ==
+        "42,1400000000,12.346,,,,,,,3.00,0,0.000,0"
+        ",97.25,0.00,1.50,0.25,0.00,1.00,0.00,0.00,0.00,0.00\n");
 
   ring.valid = true;
   ring.ovalityPct = std::numeric_limits<double>::quiet_NaN();
   ring.centerMm.x() = -0.0001;  // rounds to zero: no "-0.000"
   row.clear();
   pipescan::report::appendProfileCsvRow(row, ring);
-  CHECK(row == "42,1400000000,12.346,0.000,2.250,300.123,299.500,301.000,,3.00,1,0.000,0"
-              ",97.25,0.00,1.50,0.25,0.00,1.00,0.00,0.00,0.00,0.00\n");
+  CHECK(row ==
+        "42,1400000000,12.346,0.000,2.250,300.123,299.500,301.000,,3.00,1,0.000,0"
+        ",97.25,0.00,1.50,0.25,0.00,1.00,0.00,0.00,0.00,0.00\n");
 }
 
 TEST_CASE("profiles.csv's missing-wall columns name every reason in WallReason order",

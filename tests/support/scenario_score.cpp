@@ -123,7 +123,8 @@ void scoreDefects(const sim::Simulator& simulator, const std::vector<map::Defect
       const map::Defect& rep = reported[r];
       if ((rep.peakMm > 0.0) != (truth.peakMm > 0.0)) continue;
       if (rep.endMm < d.trueStartMm - 3.0 || rep.startMm > d.trueEndMm + 3.0) continue;
-      const double repTo = rep.clockExtentDeg() >= 359.9 ? rep.clockFromDeg + 360.0 : rep.clockToDeg;
+      const double repTo =
+          rep.clockExtentDeg() >= 359.9 ? rep.clockFromDeg + 360.0 : rep.clockToDeg;
       if (!band && !clockOverlap(rigFrom, rigTo, rep.clockFromDeg, repTo, 10.0)) continue;
       matched[r] = true;
       if (!d.detected || std::abs(rep.peakMm) > std::abs(d.reportedPeakMm)) {
@@ -140,8 +141,7 @@ void scoreDefects(const sim::Simulator& simulator, const std::vector<map::Defect
   }
   score.reportedDefects = static_cast<int>(reported.size());
   for (std::size_t r = 0; r < reported.size(); ++r) {
-    const bool inStretch =
-        reported[r].endMm >= scoredFromMm && reported[r].startMm <= scoredToMm;
+    const bool inStretch = reported[r].endMm >= scoredFromMm && reported[r].startMm <= scoredToMm;
     if (!matched[r] && inStretch) ++score.falseDefects;
   }
 }
@@ -155,9 +155,9 @@ ScenarioScore scoreScenario(const sim::ScenarioParams& params, const ScoreOption
   profile::ScanCore core(simulator.rig(), coreOptions);
   const std::int64_t available = simulator.frameCount();
   const std::int64_t frames =
-      options.frames > 0 ? std::min<std::int64_t>(options.frames, (available + options.step - 1) /
-                                                                      options.step)
-                         : (available + options.step - 1) / options.step;
+      options.frames > 0
+          ? std::min<std::int64_t>(options.frames, (available + options.step - 1) / options.step)
+          : (available + options.step - 1) / options.step;
   profile::DistanceFusion distance(simulator.rig(), profile::DistanceFusionOptions{});
   TempDir outDir("pipescan-score");
   std::unique_ptr<report::ScanOutput> output;
@@ -255,9 +255,9 @@ std::string ScenarioScore::summary() const {
                 "detected (worst peak error %.2f mm), %d false of %d reported",
                 validRings, frames, scoredRings, invalidWithLaser, laserOffFrames, diameterRmseMm,
                 diameterBiasMm, diameterWorstMm, ovalityErrorWorstPct, ovalityErrorMeanPct,
-                pointRmseMm, meanPredictedSigmaMm, grossPoints, coverageMedianPct,
-                coverageWorstPct, travelledMm, finalDistanceErrorMm, worstDistanceErrorMm,
-                detected, defects.size(), worstPeak, falseDefects, reportedDefects);
+                pointRmseMm, meanPredictedSigmaMm, grossPoints, coverageMedianPct, coverageWorstPct,
+                travelledMm, finalDistanceErrorMm, worstDistanceErrorMm, detected, defects.size(),
+                worstPeak, falseDefects, reportedDefects);
   std::string text = line;
   for (const profile::WheelSlip& slip : slipStretches) {
     char stretch[160];

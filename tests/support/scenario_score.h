@@ -12,11 +12,11 @@ namespace pipescan::testing {
 
 /// What to score of a simulated run.
 struct ScoreOptions {
-  int frames = 0;           ///< Frames to process (0: the scenario's frame count).
-  int step = 1;             ///< Process every step-th frame (1: every frame, as on the robot).
-  int rays = 3000;          ///< Points per ring.
-  double settleMm = 0.0;    ///< Rings before this much true travel are not scored (start-up).
-  bool defects = false;     ///< Build the map (report::ScanOutput) and score the defects too.
+  int frames = 0;              ///< Frames to process (0: the scenario's frame count).
+  int step = 1;                ///< Process every step-th frame (1: every frame, as on the robot).
+  int rays = 3000;             ///< Points per ring.
+  double settleMm = 0.0;       ///< Rings before this much true travel are not scored (start-up).
+  bool defects = false;        ///< Build the map (report::ScanOutput) and score the defects too.
   bool distanceFusion = true;  ///< Run profile::DistanceFusion after the scan core, as
                                ///< `pipescan process` and the daemon do (false: encoder only).
   double pointErrorGrossMm = 3.0;  ///< A point further than this from the wall counts as gross
@@ -39,7 +39,7 @@ struct DefectScore {
 /// Accuracy of the scan core (and optionally the map) on one simulated run against its ground
 /// truth. Each figure is over the scored rings (after settleMm) with the laser on.
 struct ScenarioScore {
-  int frames = 0;            ///< Processed.
+  int frames = 0;  ///< Processed.
   int laserOffFrames = 0;
   int invalidLaserOffMissed = 0;  ///< Laser-off frames reported valid (must be 0).
   int validRings = 0;
@@ -53,15 +53,15 @@ struct ScenarioScore {
   double ovalityErrorMeanPct = 0.0;   ///< Signed mean.
 
   long points = 0;
-  double pointRmseMm = 0.0;    ///< Radial error of the valid points, gross ones excluded.
-  long grossPoints = 0;        ///< Valid points off the wall by more than pointErrorGrossMm.
+  double pointRmseMm = 0.0;  ///< Radial error of the valid points, gross ones excluded.
+  long grossPoints = 0;      ///< Valid points off the wall by more than pointErrorGrossMm.
   double meanPredictedSigmaMm = 0.0;
   /// Valid wall points per ray that should see the wall: dry, lit (not shadowed by debris) and
   /// seen by the left camera (true points at the same clock spacing).
   double coverageMedianPct = 0.0;
   double coverageWorstPct = 100.0;
 
-  double travelledMm = 0.0;          ///< True distance of the last processed ring.
+  double travelledMm = 0.0;           ///< True distance of the last processed ring.
   double finalDistanceErrorMm = 0.0;  ///< Its reported distance minus the truth.
   double worstDistanceErrorMm = 0.0;
 

@@ -51,9 +51,9 @@ namespace pipescan::testing {
 /// As syntheticRingImage, with the stripe's amplitude a function of the clock angle about
 /// `centre` (degrees, 0 straight up, clockwise: the ray caster's convention): an uneven ring.
 template <typename AmplitudeAtDeg>
-cv::Mat unevenRingImage(int width, int height, double cx, double cy, double radius,
-                        double sigmaPx, AmplitudeAtDeg amplitudeAtDeg, double background,
-                        double noiseDn = 0.0, unsigned seed = 1) {
+cv::Mat unevenRingImage(int width, int height, double cx, double cy, double radius, double sigmaPx,
+                        AmplitudeAtDeg amplitudeAtDeg, double background, double noiseDn = 0.0,
+                        unsigned seed = 1) {
   cv::Mat image(height, width, CV_8UC1);
   std::mt19937 random(seed);
   std::normal_distribution<double> noise(0.0, noiseDn > 0.0 ? noiseDn : 1.0);

@@ -48,9 +48,9 @@ SectorHits hitsIn(const ImageRingTracker& tracker, double from, double to) {
     if (!hit.valid) continue;
     ++result.valid;
     const Eigen::Vector2f point = tracker.hitPointPx(ray);
-    sumError += std::hypot(static_cast<double>(point.x()) - kCx,
-                           static_cast<double>(point.y()) - kCy) -
-                kRadius;
+    sumError +=
+        std::hypot(static_cast<double>(point.x()) - kCx, static_cast<double>(point.y()) - kCy) -
+        kRadius;
   }
   result.meanErrorPx = result.valid > 0 ? sumError / result.valid : 0.0;
   return result;

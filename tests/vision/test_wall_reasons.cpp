@@ -78,10 +78,9 @@ TEST_CASE("every ring says why the wall is missing where it is, as the truth has
         }
       }
       INFO(name << " seed " << seed << ": under water " << tally.underWater << ", not measured "
-                << tally.underWaterNotMeasured << ", called water "
-                << tally.underWaterCalledWater << "; dry visible " << tally.dryVisible
-                << ", measured " << tally.dryVisibleMeasured << ", called water "
-                << tally.dryVisibleCalledWater);
+                << tally.underWaterNotMeasured << ", called water " << tally.underWaterCalledWater
+                << "; dry visible " << tally.dryVisible << ", measured " << tally.dryVisibleMeasured
+                << ", called water " << tally.dryVisibleCalledWater);
       REQUIRE(tally.underWater > 0);
       // The wall under water is not reported as measured wall; a good part of it as water (the
       // rest mostly as stereo/plane disagreement, which fusion decides before the fit finds the
@@ -94,4 +93,3 @@ TEST_CASE("every ring says why the wall is missing where it is, as the truth has
     }
   }
 }
-

@@ -264,9 +264,8 @@ TEST_CASE("a raw frame set round-trips pixel for pixel, and a short image is ref
     REQUIRE(sent.ParseFromString(encoder.encode(frame, 99)));
     CHECK(sent.rgb_timestamp_ns() == frame.rgbTimestampNs);
     sent.set_rgb_timestamp_ns(frame.timestampNs + 11'000'000'000);  // 11 s: not this set's
-    CHECK_THROWS_WITH(
-        pipescan::wire::decodeRawFrameSet(sent.SerializeAsString(), decoded, session),
-        Catch::Contains("rgb_timestamp_ns"));
+    CHECK_THROWS_WITH(pipescan::wire::decodeRawFrameSet(sent.SerializeAsString(), decoded, session),
+                      Catch::Contains("rgb_timestamp_ns"));
   }
   frame.rgbTimestampNs = frame.timestampNs + 20'000'000'000;
   CHECK_THROWS_WITH(encoder.encode(frame, 99), Catch::Contains("more than 10 s"));

@@ -7,8 +7,8 @@
 #include "allocation_counter.h"
 #include "pipescan/wire/protocol.h"
 #include "pipescan/wire/ring_codec.h"
-#include "pipescan/wire/wire_limits.h"
 #include "pipescan/wire/wire_error.h"
+#include "pipescan/wire/wire_limits.h"
 #include "wire/pipescan.pb.h"
 #include "wire_test_data.h"
 
@@ -245,8 +245,7 @@ TEST_CASE("inconsistent rings are refused with the reason") {
   SECTION("a listed slot whose reason says it has no point") {
     // The first run is of the first slot; make it (and only it) "water".
     message.clear_reason_runs();
-    message.add_reason_runs((1u << wire::kReasonRunShift) |
-                            (message.ray_index(0) == 0 ? 5u : 0u));
+    message.add_reason_runs((1u << wire::kReasonRunShift) | (message.ray_index(0) == 0 ? 5u : 0u));
     message.add_reason_runs((999u << wire::kReasonRunShift) | 0u);
     refuses("slot ");
   }

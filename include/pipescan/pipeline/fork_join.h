@@ -28,9 +28,9 @@ namespace pipescan::pipeline {
 ///
 /// With run(job, own, share) the leader also takes over any helper's share not yet started when
 /// its own is done (each share is claimed once, by the helper or by the leader), and both sides
-/// spin briefly before sleeping when they run under SCHED_FIFO: under SCHED_FIFO on two cores a helper's wake-up can wait for
-/// another process's system call on its core (a non-preemptive kernel), and neither may then
-/// make the job later than the leader alone.
+/// spin briefly before sleeping when they run under SCHED_FIFO: under SCHED_FIFO on two cores a
+/// helper's wake-up can wait for another process's system call on its core (a non-preemptive
+/// kernel), and neither may then make the job later than the leader alone.
 ///
 /// Thread-safety: run() and stop() on the leader's thread; serve(h, ...) on helper h's thread
 /// (one thread per helper); helpers() on any.
@@ -94,9 +94,8 @@ class ForkJoin {
       if (post == seen) {
         // The leader's next job often follows at once (the stereo stage posts two per frame):
         // look for it a little while before sleeping, which would cost a wake-up.
-        if (!spin ||
-            !spinUntil([&] { return posted_.load(std::memory_order_acquire) != seen; },
-                       kHelperSpin)) {
+        if (!spin || !spinUntil([&] { return posted_.load(std::memory_order_acquire) != seen; },
+                                kHelperSpin)) {
           posts_.waitFor(generation, kWaitSlice);
         }
         continue;
@@ -160,7 +159,8 @@ class ForkJoin {
   void awaitHelpers(int count) {
     if (count == 0) return;
     if (leaderRealTime_ < 0) leaderRealTime_ = realTime() ? 1 : 0;
-    if (leaderRealTime_ == 1 && spinUntil([&] { return done_.load(std::memory_order_acquire) == count; }, kLeaderSpin)) {
+    if (leaderRealTime_ == 1 &&
+        spinUntil([&] { return done_.load(std::memory_order_acquire) == count; }, kLeaderSpin)) {
       return;
     }
     for (;;) {

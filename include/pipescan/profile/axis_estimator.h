@@ -61,9 +61,9 @@ class AxisEstimator {
   std::vector<Sample> warmUp_;  // reserved once; only used until the filter starts
   bool started_ = false;
   bool plausible_ = false;
-  Eigen::Vector2d q_ = Eigen::Vector2d::Zero();      // axis crossing of z = 0, mm
-  Eigen::Vector2d theta_ = Eigen::Vector2d::Zero();  // axis slope
-  Eigen::Vector2d slip_ = Eigen::Vector2d::Zero();   // travel direction (x, y) / z: beta
+  Eigen::Vector2d q_ = Eigen::Vector2d::Zero();              // axis crossing of z = 0, mm
+  Eigen::Vector2d theta_ = Eigen::Vector2d::Zero();          // axis slope
+  Eigen::Vector2d slip_ = Eigen::Vector2d::Zero();           // travel direction (x, y) / z: beta
   Eigen::Vector2d warmUpSlipSum_ = Eigen::Vector2d::Zero();  // beta summed over the warm-up
   Sample last_{0.0, Eigen::Vector3d::Zero()};
   bool haveLast_ = false;

@@ -94,8 +94,7 @@ class CrossSectionFitter {
   // Samples the valid points about their mean, fits the oval and places the section centre
   // where the axis pierces the laser plane; false: no fit.
   bool fitValidPoints(const RingScan& ring, std::size_t validCount, const Eigen::Vector3d& axis,
-                      const geometry::Plane& laserPlane, double distanceMm,
-                      CrossSection& section);
+                      const geometry::Plane& laserPlane, double distanceMm, CrossSection& section);
   // Each valid point's clock, radius and deviations; invalidates gross outliers. Returns the
   // points left valid.
   std::size_t measurePoints(RingScan& ring, const CrossSection& section) const;

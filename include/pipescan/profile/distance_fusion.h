@@ -38,7 +38,7 @@ class DistanceFusion {
   const std::vector<WheelSlip>& slipStretches() const { return slip_.stretches(); }
   const SlipDetector& slipDetector() const { return slip_; }
   const VisualMotion& lastMotion() const { return visual_.lastMotion(); }
-  int visualSteps() const { return visualSteps_; }         ///< Colour pairs with a motion.
+  int visualSteps() const { return visualSteps_; }          ///< Colour pairs with a motion.
   int invalidVisualSteps() const { return invalidSteps_; }  ///< Colour pairs without one.
 
  private:

@@ -35,8 +35,8 @@ inline constexpr std::size_t kWallReasonCount = 10;
 /// The reason's name in profiles.csv's column names and docs/outputs.md ("water", ...).
 constexpr const char* wallReasonName(WallReason reason) {
   constexpr const char* kNames[kWallReasonCount] = {
-      "measured",     "laser_off",   "too_faint", "occluded", "reflection",
-      "water",        "disagreement", "out_of_view", "outlier",  "no_depth"};
+      "measured", "laser_off",    "too_faint",   "occluded", "reflection",
+      "water",    "disagreement", "out_of_view", "outlier",  "no_depth"};
   const auto index = static_cast<std::size_t>(reason);
   return index < kWallReasonCount ? kNames[index] : "unknown";
 }
@@ -81,7 +81,7 @@ struct RingScan {
                             ///< encoder fused with visual odometry (DistanceFusion) when run.
   double encoderDistanceMm = 0.0;  ///< The wheel encoder's own distance, 0 at the first frame.
   bool slipping = false;           ///< The wheels slip here (DistanceFusion's slip detector).
-  bool valid = false;       ///< A cross-section was fitted (enough points, laser present).
+  bool valid = false;              ///< A cross-section was fitted (enough points, laser present).
 
   Eigen::Vector3d centerMm = Eigen::Vector3d::Zero();  ///< Ring centre (axis meets the laser
                                                        ///< plane), rig frame.

@@ -44,7 +44,7 @@ struct ScanCoreOptions {
   bool compensateColourMotion = true;
   double maxColourAgeMs = 150.0;  ///< An older colour image (kept from an earlier set) is not
                                   ///< used: the ring gets no colour.
-  double maxStereoSigmaMm = 3.0;        ///< Stereo depths less precise than this are not used.
+  double maxStereoSigmaMm = 3.0;  ///< Stereo depths less precise than this are not used.
   int rectificationGridPx = 2;
 };
 

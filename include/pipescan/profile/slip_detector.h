@@ -17,8 +17,7 @@ struct WheelSlip {
   double visualTravelMm = 0.0;   ///< What the colour camera saw the rig travel.
   /// Encoder over-read: 100 (encoder - visual) / visual, %.
   double slipPct() const {
-    return visualTravelMm > 0.0 ? 100.0 * (encoderTravelMm - visualTravelMm) / visualTravelMm
-                                : 0.0;
+    return visualTravelMm > 0.0 ? 100.0 * (encoderTravelMm - visualTravelMm) / visualTravelMm : 0.0;
   }
   bool open = false;  ///< Still slipping at the last sample (the run ended inside it).
 };
@@ -51,8 +50,7 @@ class SlipDetector {
   /// and the visual step along the pipe since the previous exposure (mm, signed), or
   /// `visualValid` false when the colour camera saw no motion (the encoder's step is used,
   /// scaled by the current slip when slipping). The first call sets the origin.
-  void addSample(std::int64_t timestampNs, double encoderMm, double visualStepMm,
-                 bool visualValid);
+  void addSample(std::int64_t timestampNs, double encoderMm, double visualStepMm, bool visualValid);
   /// The fused distance (mm) of a frame whose encoder distance is `encoderMm`, from the last
   /// sample on (the encoder's step since, scaled by the current slip when slipping).
   double distanceAt(double encoderMm) const;

@@ -14,9 +14,9 @@ inline constexpr double kMaxStereoMedianAbsZ = 2.5;
 
 /// How well one frame's stereo depths agree with the laser plane's along the same left rays.
 struct StereoAgreement {
-  int rays = 0;              ///< Rays with both a stereo depth and a plane depth.
-  double medianAbsZ = 0.0;   ///< Median of |stereo - plane| / combined sigma over those rays.
-  bool consistent = true;    ///< medianAbsZ <= the limit (or too few rays to tell).
+  int rays = 0;             ///< Rays with both a stereo depth and a plane depth.
+  double medianAbsZ = 0.0;  ///< Median of |stereo - plane| / combined sigma over those rays.
+  bool consistent = true;   ///< medianAbsZ <= the limit (or too few rays to tell).
 };
 
 /// Measures the agreement. A frame whose two cameras did not expose at the same instant while

@@ -37,9 +37,9 @@ struct VisualMotion {
   /// The rig's rotation over the interval as a rotation vector (axis x angle, rad), rig frame
   /// at fromTimestampNs: X_from = rotation(X_to) + translationMm for a rig-frame point X_to.
   Eigen::Vector3d rotationRad = Eigen::Vector3d::Zero();
-  double alongAxisMm = 0.0;  ///< translationMm . the wall's axis: travel along the pipe (signed).
-  int trackedPoints = 0;     ///< Wall points tracked from one image to the next with a depth.
-  int inlierPoints = 0;      ///< Those consistent with the solved motion.
+  double alongAxisMm = 0.0;    ///< translationMm . the wall's axis: travel along the pipe (signed).
+  int trackedPoints = 0;       ///< Wall points tracked from one image to the next with a depth.
+  int inlierPoints = 0;        ///< Those consistent with the solved motion.
   double rmsResidualPx = 0.0;  ///< Reprojection rms of the inliers, full-size colour pixels.
   /// 1-sigma of alongAxisMm from the solve's covariance and residuals, mm.
   double alongAxisSigmaMm = 0.0;
@@ -48,16 +48,16 @@ struct VisualMotion {
 
 /// Tuning of the visual odometry; validated at construction (throws InputError naming the key).
 struct VisualOdometryOptions {
-  int downscale = 2;         ///< The colour image is tracked at 1/downscale size, 1..8.
-  int gridColumns = 16;      ///< Candidate points: the best corner of each grid cell,
-  int gridRows = 9;          ///< gridColumns x gridRows cells over the image.
-  int pyramidLevels = 3;     ///< Lucas-Kanade pyramid levels above the tracked image.
-  int lkWindowPx = 11;       ///< Lucas-Kanade window (tracked image pixels), odd (above ~13
-                             ///< OpenCV's scratch no longer fits its stack buffers).
-  double maxWallDepthMm = 700.0;  ///< Farther wall (small in the image, dim lamp) not used.
-  double minWallDepthMm = 40.0;   ///< Nearer points (the rig's own shadow, blur) not used.
-  int minInliers = 12;            ///< Fewer consistent points: the motion is invalid.
-  double inlierPx = 1.5;          ///< Inlier gate on the reprojection error, full-size pixels.
+  int downscale = 2;               ///< The colour image is tracked at 1/downscale size, 1..8.
+  int gridColumns = 16;            ///< Candidate points: the best corner of each grid cell,
+  int gridRows = 9;                ///< gridColumns x gridRows cells over the image.
+  int pyramidLevels = 3;           ///< Lucas-Kanade pyramid levels above the tracked image.
+  int lkWindowPx = 11;             ///< Lucas-Kanade window (tracked image pixels), odd (above ~13
+                                   ///< OpenCV's scratch no longer fits its stack buffers).
+  double maxWallDepthMm = 700.0;   ///< Farther wall (small in the image, dim lamp) not used.
+  double minWallDepthMm = 40.0;    ///< Nearer points (the rig's own shadow, blur) not used.
+  int minInliers = 12;             ///< Fewer consistent points: the motion is invalid.
+  double inlierPx = 1.5;           ///< Inlier gate on the reprojection error, full-size pixels.
   double maxTranslationMm = 60.0;  ///< A larger step between exposures is a tracking failure.
 };
 
@@ -99,11 +99,11 @@ class VisualOdometry {
   geometry::CameraModel camera_;
   geometry::RigidTransform rgbFromLeft_;
   VisualOdometryOptions options_;
-  cv::Mat smallBgr_;                  // this image, tracked size, colour
-  cv::Mat grayScratch_;               // this image, tracked size, before flattenLighting
+  cv::Mat smallBgr_;                    // this image, tracked size, colour
+  cv::Mat grayScratch_;                 // this image, tracked size, before flattenLighting
   std::vector<std::int32_t> integral_;  // its integral image
-  cv::Mat gray_[2];                   // tracked-size flattened images, previous / current
-  std::vector<cv::Mat> pyramid_[2];  // their LK pyramids
+  cv::Mat gray_[2];                     // tracked-size flattened images, previous / current
+  std::vector<cv::Mat> pyramid_[2];     // their LK pyramids
   std::vector<cv::Point2f> fromPx_, toPx_;
   std::vector<Eigen::Vector3d> fromRig_;  // fromPx_'s wall points, rig frame then
   std::vector<unsigned char> status_;

@@ -12,9 +12,9 @@ namespace pipescan::vision {
 struct StripeOptions {
   double minRadiusPx = 40.0;  ///< Search range along each ray from the ring centre, px.
   double maxRadiusPx = 700.0;
-  int trackHalfWindowPx = 6;      ///< Coarse search ± around the neighbouring ray's radius.
-  int predictHalfWindowPx = 30;   ///< Coarse search ± around the previous frame's radius.
-  int fineHalfWindowPx = 5;       ///< Sub-pixel centroid window ±, px (about 3 stripe sigma).
+  int trackHalfWindowPx = 6;     ///< Coarse search ± around the neighbouring ray's radius.
+  int predictHalfWindowPx = 30;  ///< Coarse search ± around the previous frame's radius.
+  int fineHalfWindowPx = 5;      ///< Sub-pixel centroid window ±, px (about 3 stripe sigma).
   /// Absolute floor of the peak above the local background, 8-bit grey levels. Faintness
   /// relative to the ring is judged against the neighbouring stripes
   /// (RingTrackerOptions::minRelativeContrast), not here. Lower floors (12-15 DN) keep more of
@@ -29,7 +29,7 @@ struct StripeOptions {
   /// Floor of the sigma of a clipped (saturated) stripe: its flat top carries no centre
   /// information and its blooming differs between the cameras, px.
   double saturatedSigmaPx = 0.12;
-  double saturationDn = 250.0;  ///< A raw sample at or above this is clipped.
+  double saturationDn = 250.0;    ///< A raw sample at or above this is clipped.
   double maxWidthPx = 4.5;        ///< Wider (rms) profiles are blobs/reflections, rejected.
   double maxSkewness = 0.6;       ///< More lopsided profiles are partly occluded, rejected.
   double readNoiseDn = 2.0;       ///< Sensor read noise, for the per-point uncertainty.
@@ -39,20 +39,20 @@ struct StripeOptions {
 /// Why a ray has no valid stripe (StripeHit::reject), for the ring's missing-wall reasons.
 enum class StripeReject : std::uint8_t {
   None = 0,
-  NotFound = 1,    ///< Nothing above the noise floor on the ray (too faint or no laser there).
-  OutOfView = 2,   ///< The search window left the image.
-  Misshapen = 3,   ///< Too wide or lopsided: partly hidden, split by an edge, or a blob.
-  LocalDip = 4,    ///< Much dimmer than its neighbours along the ring: partly hidden.
-  Ambiguous = 5,   ///< Two stripes on the ray that continuity cannot tell apart (reflection).
+  NotFound = 1,   ///< Nothing above the noise floor on the ray (too faint or no laser there).
+  OutOfView = 2,  ///< The search window left the image.
+  Misshapen = 3,  ///< Too wide or lopsided: partly hidden, split by an edge, or a blob.
+  LocalDip = 4,   ///< Much dimmer than its neighbours along the ring: partly hidden.
+  Ambiguous = 5,  ///< Two stripes on the ray that continuity cannot tell apart (reflection).
 };
 
 /// What one ray found: the stripe centre at `radiusPx` from the cast centre, or nothing.
 struct StripeHit {
-  float radiusPx = 0.0f;    ///< Sub-pixel stripe centre along the ray, px from the centre.
-  float contrastDn = 0.0f;  ///< Peak above the local background.
-  float widthPx = 0.0f;     ///< RMS width of the background-subtracted profile.
-  float skewness = 0.0f;    ///< Third standardised moment of the profile (0: symmetric).
-  float sigmaPx = 0.0f;     ///< Expected 1-sigma error of radiusPx from image noise.
+  float radiusPx = 0.0f;       ///< Sub-pixel stripe centre along the ray, px from the centre.
+  float contrastDn = 0.0f;     ///< Peak above the local background.
+  float widthPx = 0.0f;        ///< RMS width of the background-subtracted profile.
+  float skewness = 0.0f;       ///< Third standardised moment of the profile (0: symmetric).
+  float sigmaPx = 0.0f;        ///< Expected 1-sigma error of radiusPx from image noise.
   float signalToNoise = 0.0f;  ///< The profile's integral over its noise.
   bool saturated = false;      ///< The profile's peak is clipped.
   /// Why the hit is not valid (StripeReject::None when valid, or before acceptance rules).
