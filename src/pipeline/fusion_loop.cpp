@@ -83,6 +83,7 @@ void FusionLoop::keepRawFrame(const FrameSet& from, RingSlot& ring) {
   }
   to.index = from.index;
   to.timestampNs = from.timestampNs;
+  to.rgbTimestampNs = from.rgbTimestampNs;
   to.encoderCounts = from.encoderCounts;
   ring.rawSlot = static_cast<std::int32_t>(*raw);
 }

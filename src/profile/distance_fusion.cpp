@@ -32,7 +32,13 @@ void DistanceFusion::update(const FrameSet& frame, RingScan& ring) {
     // decays over ~100 rings unless measured again.
     wall_.waterDepthMm = std::max(ring.waterDepthMm, kWaterDepthDecay * wall_.waterDepthMm);
   }
-  if (!frame.rgb.empty()) {
+  // A colour camera slower than the IR pair ([cameras] colour_sync = "latest") hands the same
+  // image to several sets: only a newer exposure is a step of the odometry.
+  const bool freshColour =
+      !frame.rgb.empty() && (!haveColour_ || frame.rgbTimestampNs > lastColourNs_);
+  if (freshColour) {
+    haveColour_ = true;
+    lastColourNs_ = frame.rgbTimestampNs;
     // The encoder at the colour exposure, between this frame set's time and the previous one's
     // (a colour camera on its own clock exposes between the IR pair's frames).
     double encoderAtColourMm = encoderMm;

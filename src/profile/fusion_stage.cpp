@@ -167,7 +167,7 @@ void FusionStage::measure(const StereoFrame& frame, RingScan& ring) {
       range = (ws * stereoRange + wp * *planeRange) / (ws + wp);
       rangeSigma = 1.0 / std::sqrt(ws + wp);
       method = PointMethod::Fused;
-    } else if (depth.hasStereo && !planeRange) {
+    } else if (depth.hasStereo && !planeRange && fuseStereo) {
       range = depth.stereoRange;
       rangeSigma = depth.stereoRangeSigma;
       method = PointMethod::Stereo;

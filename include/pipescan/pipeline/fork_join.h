@@ -126,12 +126,13 @@ class ForkJoin {
   static constexpr int kMaxHelpers = 8;
 
   // Takes share `helper` of job `post` for the caller (true), unless someone has: each share
-  // goes to one thread. Post numbers only grow, so a helper late for an earlier post cannot
-  // take a share of the current one by mistake.
+  // goes to one thread. Post numbers only grow (wrapping), and a claim only moves forward, so a
+  // helper late for an earlier post (the leader took its share and posted again meanwhile)
+  // cannot take a share of a later one, nor move the claim back.
   bool claim(int helper, std::uint32_t post) {
     std::atomic<std::uint32_t>& claimed = claims_[static_cast<std::size_t>(helper)].post;
     std::uint32_t seen = claimed.load(std::memory_order_acquire);
-    while (seen != post) {
+    while (static_cast<std::int32_t>(post - seen) > 0) {
       if (claimed.compare_exchange_weak(seen, post, std::memory_order_acq_rel)) return true;
     }
     return false;

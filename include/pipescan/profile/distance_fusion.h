@@ -50,6 +50,8 @@ class DistanceFusion {
   bool havePreviousFrame_ = false;
   std::int64_t previousNs_ = 0;
   double previousEncoderMm_ = 0.0;
+  std::int64_t lastColourNs_ = 0;  // exposure of the newest colour image fed to the odometry
+  bool haveColour_ = false;
   int visualSteps_ = 0;
   int invalidSteps_ = 0;
 };
